@@ -1,0 +1,12 @@
+"""Rules of golf and measured facts of real greens (USGA / R&A, USGA stimpmeter)."""
+
+BALL_DIAMETER_M = 0.04267
+BALL_RADIUS_M = BALL_DIAMETER_M / 2
+BALL_MASS_KG = 0.04593
+
+CUP_DIAMETER_M = 0.108
+CUP_RADIUS_M = CUP_DIAMETER_M / 2
+CUP_DEPTH_M = 0.1016
+
+STIMP_LAUNCH_SPEED_MPS = 1.83
+FOOT_M = 0.3048
