@@ -109,6 +109,12 @@ class RuleBase:
     def n_rules(self):
         return self.rule_words.shape[0]
 
+    def spec(self):
+        """JSON-ready arguments that rebuild this rule base: RuleBase(**spec)."""
+        return {"variables": [[name, part.centres.tolist(), list(part.words)]
+                              for name, part in zip(self.names, self.partitions)],
+                "tnorm": self.tnorm}
+
     def memberships(self, states):
         """Degrees of every word of every input, concatenated: shape (..., total words)."""
         states = finite_array("states", states, last_dim=self.n_inputs)

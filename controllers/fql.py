@@ -1,0 +1,122 @@
+"""Fuzzy Q-Learning with eligibility traces (thesis §2.2.3, Eq. 2.7-2.10; Jouffe 1998)."""
+
+import numpy as np
+
+from controllers import persistence
+from controllers.fuzzy import RuleBase
+from controllers.validation import finite_array, in_interval
+
+
+class FuzzyQLearner:
+    """Rules "IF s is L_i THEN a_i1 with q_i1 OR ... OR a_iJ with q_iJ" (Eq. 2.7), q starting at 0.
+
+    `actions` holds J singletons shared by every rule, shape (J,), or one set per rule,
+    shape (n_rules, J). `trace_decay` is lambda; 0 gives plain one-step FQL.
+    """
+
+    KIND = "FuzzyQLearner"
+
+    def __init__(self, rule_base, actions, *, learning_rate=0.1, discount=1.0, epsilon=0.01,
+                 epsilon_decay=1.0, trace_decay=0.0):
+        self.rule_base = rule_base
+        n_rules = rule_base.n_rules
+        actions = finite_array("actions", actions)
+        if actions.ndim == 1 and actions.size >= 1:
+            actions = np.tile(actions, (n_rules, 1))
+        if actions.ndim != 2 or actions.shape[0] != n_rules or actions.shape[1] < 1:
+            raise ValueError(f"actions must have shape (J,) or (n_rules={n_rules}, J) with J >= 1, got {actions.shape}")
+        self.actions = actions
+        self.learning_rate = in_interval("learning_rate", learning_rate, 0.0, np.inf, low_open=True)
+        self.discount = in_interval("discount", discount, 0.0, 1.0)
+        self.epsilon = in_interval("epsilon", epsilon, 0.0, 1.0)
+        self.epsilon_decay = in_interval("epsilon_decay", epsilon_decay, 0.0, 1.0, low_open=True)
+        self.trace_decay = in_interval("trace_decay", trace_decay, 0.0, 1.0)
+        self.q = np.zeros_like(actions)
+        self.traces = np.zeros_like(actions)
+        self._rows = np.arange(n_rules)
+        self._pending = None  # (alpha_norm, local indices, global Q) of the last act()
+
+    @property
+    def n_actions(self):
+        return self.actions.shape[1]
+
+    def choose_local(self, rng, *, explore=True):
+        """EEP per rule: a random j with probability epsilon, else argmax_j q_ij with random ties."""
+        draws = rng.random((self.q.shape[0], self.n_actions + 2))  # [explore?, random j, tie-break noise...]
+        is_best = self.q == self.q.max(axis=1, keepdims=True)
+        local = np.argmax(np.where(is_best, draws[:, 2:], -1.0), axis=1)
+        if not explore:
+            return local
+        return np.where(draws[:, 0] < self.epsilon, (draws[:, 1] * self.n_actions).astype(local.dtype), local)
+
+    def act(self, state, rng, *, explore=True):
+        """Global action a(s) (Eq. 2.9) and info {"local", "alpha_norm", "q"}; remembered for update()."""
+        _, alpha_norm = self.rule_base.truth(state)
+        if alpha_norm.ndim != 1:
+            raise ValueError(f"state must have shape ({self.rule_base.n_inputs},), one state, got {np.shape(state)}")
+        local = self.choose_local(rng, explore=explore)
+        action = alpha_norm @ self.actions[self._rows, local]
+        q = alpha_norm @ self.q[self._rows, local]
+        self._pending = (alpha_norm, local, q)
+        return action, {"local": local, "alpha_norm": alpha_norm, "q": q}
+
+    def value(self, state):
+        """V*(s) = sum_i alpha_norm_i max_j q_ij."""
+        return self.rule_base.truth(state)[1] @ self.q.max(axis=1)
+
+    def update(self, reward, next_state, terminal):
+        """TD step on the last act(): dQ = r + gamma V*(s') - Q(s, a), V* = 0 if terminal (Eq. 2.10).
+
+        Traces: e <- gamma lambda e, plus alpha_norm_i at each chosen j_i; then q <- q + beta dQ e.
+        Returns the TD error.
+        """
+        if self._pending is None:
+            raise RuntimeError("update() needs a preceding act()")
+        reward = float(finite_array("reward", reward, shape=()))
+        alpha_norm, local, q = self._pending
+        next_value = 0.0 if terminal else self.value(next_state)
+        td_error = reward + self.discount * next_value - q
+        self.traces *= self.discount * self.trace_decay
+        self.traces[self._rows, local] += alpha_norm
+        self.q += (self.learning_rate * td_error) * self.traces
+        self._pending = None
+        return td_error
+
+    def end_episode(self):
+        """Decay epsilon by epsilon_decay and clear the traces."""
+        self.epsilon *= self.epsilon_decay
+        self.traces.fill(0.0)
+        self._pending = None
+
+    def state_dict(self):
+        return {"rule_base": self.rule_base.spec(), "actions": self.actions.copy(), "q": self.q.copy(),
+                "traces": self.traces.copy(), "learning_rate": self.learning_rate, "discount": self.discount,
+                "epsilon": self.epsilon, "epsilon_decay": self.epsilon_decay, "trace_decay": self.trace_decay}
+
+    def load_state_dict(self, state):
+        """Restore q, traces and epsilon from `state` (rule base and actions must match)."""
+        shape = self.actions.shape
+        persistence.check_state(state, {"actions": shape, "q": shape, "traces": shape, "epsilon": None})
+        if not np.array_equal(state["actions"], self.actions):
+            raise ValueError("state['actions'] differ from this learner's actions")
+        self.q = finite_array("state['q']", state["q"]).copy()
+        self.traces = finite_array("state['traces']", state["traces"]).copy()
+        self.epsilon = in_interval("state['epsilon']", state["epsilon"], 0.0, 1.0)
+        self._pending = None
+
+    @classmethod
+    def from_state_dict(cls, state):
+        persistence.check_state(state, {"rule_base": None, "actions": None, "learning_rate": None,
+                                        "discount": None, "epsilon_decay": None, "trace_decay": None})
+        learner = cls(RuleBase(**state["rule_base"]), state["actions"], learning_rate=state["learning_rate"],
+                      discount=state["discount"], epsilon_decay=state["epsilon_decay"],
+                      trace_decay=state["trace_decay"])
+        learner.load_state_dict(state)
+        return learner
+
+    def save(self, path):
+        persistence.save_state(path, self.state_dict(), kind=self.KIND)
+
+    @classmethod
+    def load(cls, path):
+        return cls.from_state_dict(persistence.load_state(path, kind=cls.KIND))

@@ -1,0 +1,63 @@
+"""Save and load learner state dicts as plain numeric arrays plus JSON; loading never unpickles.
+
+A state dict maps names to numeric numpy arrays or to JSON values (numbers, strings, lists, dicts).
+The file is an .npz archive whose `__meta__` entry is UTF-8 JSON bytes holding the format
+version, the learner kind and the JSON values.
+"""
+
+import json
+
+import numpy as np
+
+FORMAT_VERSION = 1
+_META = "__meta__"
+
+
+def save_state(path, state, *, kind):
+    """Write `state` to `path` (exactly that name) as a learner of type `kind`."""
+    arrays, values = {}, {}
+    for name, value in state.items():
+        if name == _META:
+            raise ValueError(f"state key {_META!r} is reserved")
+        if isinstance(value, np.ndarray):
+            if value.dtype.kind not in "biuf":
+                raise TypeError(f"state[{name!r}] must be a numeric array, got dtype {value.dtype}")
+            arrays[name] = value
+        else:
+            values[name] = value
+    meta = {"format_version": FORMAT_VERSION, "kind": kind, "values": values}
+    meta_bytes = np.frombuffer(json.dumps(meta, default=_json_scalar).encode("utf-8"), dtype=np.uint8)
+    with open(path, "wb") as file:
+        np.savez(file, **{_META: meta_bytes}, **arrays)
+
+
+def load_state(path, *, kind):
+    """Read a state dict written by `save_state` for a learner of type `kind`."""
+    with np.load(path, allow_pickle=False) as archive:
+        if _META not in archive.files:
+            raise ValueError(f"{path} is not a saved learner state (no {_META} entry)")
+        meta = json.loads(archive[_META].tobytes().decode("utf-8"))
+        version = meta.get("format_version")
+        if version != FORMAT_VERSION:
+            raise ValueError(f"{path} has state format version {version!r}; this code reads version {FORMAT_VERSION}")
+        if meta.get("kind") != kind:
+            raise ValueError(f"{path} holds a {meta.get('kind')!r} state, expected {kind!r}")
+        state = {name: archive[name] for name in archive.files if name != _META}
+    state.update(meta["values"])
+    return state
+
+
+def check_state(state, expected):
+    """Check `state` has every key of `expected` ({name: shape or None}) with matching array shapes."""
+    missing = sorted(set(expected) - set(state))
+    if missing:
+        raise KeyError(f"state dict lacks {missing}")
+    for name, shape in expected.items():
+        if shape is not None and np.shape(state[name]) != tuple(shape):
+            raise ValueError(f"state[{name!r}] must have shape {tuple(shape)}, got {np.shape(state[name])}")
+
+
+def _json_scalar(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"state value of type {type(value).__name__} is neither a numeric array nor JSON")
