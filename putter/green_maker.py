@@ -1,0 +1,99 @@
+"""Random thesis-style greens: one bivariate-normal hill between start and hole (thesis Eq. 4.1).
+
+Every value is drawn from the generator:
+  * start: x ~ U(0.1, 0.9)·W, y ~ U(0.1, 0.3)·L (the near part of the green);
+  * hole:  x ~ U(0.1, 0.9)·W, y ~ U(0.7, 0.9)·L (the far part);
+  * hill centre: at t ~ U(0.3, 0.7) along start→hole, offset ~ U(-0.5, 0.5) m perpendicular to it;
+  * hill spread: principal σ ~ U(0.6, 1.5) m each, rotated by an angle ~ U(0, π) (a full 2×2 covariance);
+  * hill height ~ U(min_hill_height_m, max_hill_height_m), at most 1 m as in the thesis;
+  * grass speed: stimp ~ U(7, 13) ft (slow … fast).
+The height and spread ranges keep the hill puttable: its steepest slope is about 0.61·h/σ.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from putter.greens import Green
+
+HILL_MAX_HEIGHT_M = 1.0  # thesis: "the maximum value of the height of the hill is one meter"
+START_Y_FRACTIONS = (0.1, 0.3)
+HOLE_Y_FRACTIONS = (0.7, 0.9)
+X_FRACTIONS = (0.1, 0.9)
+HILL_ALONG_FRACTIONS = (0.3, 0.7)
+HILL_OFFSET_M = 0.5
+HILL_SIGMA_M = (0.6, 1.5)
+STIMP_FT = (7.0, 13.0)
+
+
+def hill_heights(x_m, y_m, *, height_m, centre_m, covariance_m2) -> np.ndarray:
+    """Eq. 4.1: z(p) = h · exp(-½ (p − μ)ᵀ Σ⁻¹ (p − μ)), broadcast over x_m and y_m."""
+    covariance = np.asarray(covariance_m2, dtype=np.float64)
+    if covariance.shape != (2, 2) or not np.allclose(covariance, covariance.T):
+        raise ValueError(f"covariance_m2: must be a symmetric 2x2 matrix, got {covariance.tolist()}")
+    try:
+        np.linalg.cholesky(covariance)
+    except np.linalg.LinAlgError:
+        raise ValueError(f"covariance_m2: {covariance.tolist()} is not positive definite") from None
+    inv = np.linalg.inv(covariance)
+    dx = np.asarray(x_m, dtype=np.float64) - centre_m[0]
+    dy = np.asarray(y_m, dtype=np.float64) - centre_m[1]
+    mahalanobis2 = inv[0, 0] * dx**2 + 2 * inv[0, 1] * dx * dy + inv[1, 1] * dy**2
+    return height_m * np.exp(-0.5 * mahalanobis2)
+
+
+@dataclass(frozen=True, eq=False)
+class GreenDraw:
+    """The random values behind one generated green."""
+
+    start_m: tuple[float, float]
+    hole_m: tuple[float, float]
+    hill_height_m: float
+    hill_centre_m: tuple[float, float]
+    hill_covariance_m2: np.ndarray  # (2, 2)
+    stimp_ft: float
+
+
+def draw_green(rng: np.random.Generator, *, size_m=(5.0, 7.0), min_hill_height_m=0.02,
+               max_hill_height_m=0.3) -> GreenDraw:
+    """Draw start, hole, hill (Eq. 4.1 parameters) and grass speed; see the module docstring."""
+    if not 0 <= min_hill_height_m <= max_hill_height_m <= HILL_MAX_HEIGHT_M:
+        raise ValueError(f"hill heights: need 0 <= {min_hill_height_m} <= {max_hill_height_m} "
+                         f"<= {HILL_MAX_HEIGHT_M} m")
+    size = np.asarray(size_m, dtype=np.float64)
+    start = size * rng.uniform((X_FRACTIONS[0], START_Y_FRACTIONS[0]), (X_FRACTIONS[1], START_Y_FRACTIONS[1]))
+    hole = size * rng.uniform((X_FRACTIONS[0], HOLE_Y_FRACTIONS[0]), (X_FRACTIONS[1], HOLE_Y_FRACTIONS[1]))
+    line = hole - start
+    left = np.array([-line[1], line[0]]) / np.linalg.norm(line)
+    centre = start + rng.uniform(*HILL_ALONG_FRACTIONS) * line + rng.uniform(-HILL_OFFSET_M, HILL_OFFSET_M) * left
+    sigmas = rng.uniform(*HILL_SIGMA_M, size=2)
+    angle = rng.uniform(0.0, np.pi)
+    rotation = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    covariance = rotation @ np.diag(sigmas**2) @ rotation.T
+    return GreenDraw(
+        start_m=tuple(start.tolist()),
+        hole_m=tuple(hole.tolist()),
+        hill_height_m=float(rng.uniform(min_hill_height_m, max_hill_height_m)),
+        hill_centre_m=tuple(centre.tolist()),
+        hill_covariance_m2=(covariance + covariance.T) / 2,
+        stimp_ft=float(rng.uniform(*STIMP_FT)),
+    )
+
+
+def make_random_green(rng: np.random.Generator, *, name="random", size_m=(5.0, 7.0), cell_m=0.01,
+                      max_hill_height_m=0.3, min_hill_height_m=0.02) -> Green:
+    """A thesis-style green with one Eq. 4.1 hill between start and hole, all drawn from rng."""
+    draw = draw_green(rng, size_m=size_m, min_hill_height_m=min_hill_height_m,
+                      max_hill_height_m=max_hill_height_m)
+    x_m = np.linspace(0.0, size_m[0], round(size_m[0] / cell_m) + 1)
+    y_m = np.linspace(0.0, size_m[1], round(size_m[1] / cell_m) + 1)
+    heights_m = hill_heights(x_m[None, :], y_m[:, None], height_m=draw.hill_height_m,
+                             centre_m=draw.hill_centre_m, covariance_m2=draw.hill_covariance_m2)
+    (sxx, sxy), (_, syy) = draw.hill_covariance_m2
+    notes = (f"make_random_green: Eq. 4.1 hill height {draw.hill_height_m:.4f} m, "
+             f"centre ({draw.hill_centre_m[0]:.4f}, {draw.hill_centre_m[1]:.4f}) m, "
+             f"covariance [[{sxx:.4f}, {sxy:.4f}], [{sxy:.4f}, {syy:.4f}]] m^2")
+    return Green(name=name, heights_m=heights_m, size_m=tuple(size_m), start_m=draw.start_m,
+                 hole_m=draw.hole_m, stimp_ft=draw.stimp_ft, notes=notes)
