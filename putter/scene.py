@@ -1,0 +1,152 @@
+"""Compose the MuJoCo putting scene for a green: heightfield, carved cup, ball and putter arm.
+
+The template `models/putting_green.xml` is loaded with `mujoco.MjSpec`, the
+heightfield is sized to the green, the ball and arm are placed at the start,
+and the heightfield's elevation data is filled from numpy (as dm_control's
+`locomotion/arenas/bowl.py` does) before compiling.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from functools import lru_cache
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from scipy.ndimage import map_coordinates
+
+from putter.rules import BALL_RADIUS_M, CUP_DEPTH_M, CUP_RADIUS_M
+
+MODELS_DIR = Path(__file__).resolve().parents[1] / "models"
+SCENE_XML = MODELS_DIR / "putting_green.xml"
+STIMP_CALIBRATION = MODELS_DIR / "stimp_calibration.toml"
+
+SWING_PIVOT_HEIGHT_M = 0.8
+BACKSWING_RAD = 0.15
+HFIELD_BASE_M = 0.1
+
+
+@dataclasses.dataclass(frozen=True)
+class SceneSettings:
+    """Numerical settings of the scene (DESIGN.md, "Green settings that worked")."""
+
+    cell_m: float = 0.01
+    cup_depth_m: float = CUP_DEPTH_M + 0.01
+    cup_carve_radius_m: float = CUP_RADIUS_M
+
+
+@lru_cache(maxsize=1)
+def _stimp_table() -> tuple[np.ndarray, np.ndarray]:
+    with open(STIMP_CALIBRATION, "rb") as f:
+        table = tomllib.load(f)
+    return np.asarray(table["stimp_ft"], float), np.asarray(table["rolling_friction"], float)
+
+
+def rolling_friction_for_stimp(stimp_ft: float) -> float:
+    """Rolling friction giving `stimp_ft` on flat ground: log-log interpolation of the
+    calibration table (scripts/calibrate_stimp.py); theory says mu_r = 7 r v^2 / (10 g d)."""
+    stimp, mu = _stimp_table()
+    slope = np.diff(np.log(mu)) / np.diff(np.log(stimp))
+    i = int(np.clip(np.searchsorted(stimp, stimp_ft) - 1, 0, len(stimp) - 2))
+    return float(mu[i] * (stimp_ft / stimp[i]) ** slope[i])
+
+
+def resample_heights(green, cell_m: float) -> np.ndarray:
+    """The green's heights bilinearly resampled onto a grid of `cell_m` cells (rows along y)."""
+    size_x, size_y = green.size_m
+    n_cols = int(round(size_x / cell_m)) + 1
+    n_rows = int(round(size_y / cell_m)) + 1
+    src_rows, src_cols = green.heights_m.shape
+    rows = np.linspace(0, src_rows - 1, n_rows)
+    cols = np.linspace(0, src_cols - 1, n_cols)
+    grid_r, grid_c = np.meshgrid(rows, cols, indexing="ij")
+    return map_coordinates(green.heights_m, [grid_r, grid_c], order=1, mode="nearest")
+
+
+def carve_cup(heights_m: np.ndarray, size_m, hole_m, *, radius_m: float, depth_m: float) -> float:
+    """Lower every vertex within `radius_m` of the hole to `depth_m` below the rim; returns the rim height."""
+    n_rows, n_cols = heights_m.shape
+    y = np.linspace(0, size_m[1], n_rows)[:, None]
+    x = np.linspace(0, size_m[0], n_cols)[None, :]
+    inside = (x - hole_m[0]) ** 2 + (y - hole_m[1]) ** 2 <= radius_m**2
+    ring = ((x - hole_m[0]) ** 2 + (y - hole_m[1]) ** 2 <= (radius_m + 0.02) ** 2) & ~inside
+    rim_m = float(heights_m[ring].mean())
+    heights_m[inside] = rim_m - depth_m
+    return rim_m
+
+
+@dataclasses.dataclass
+class Scene:
+    """A compiled putting scene: the model plus the named indices the simulator needs."""
+
+    model: mujoco.MjModel
+    green: object
+    rim_height_m: float
+    ball_start_m: np.ndarray
+    arm_base_m: np.ndarray
+    rolling_friction: float
+    ball_qpos: slice
+    ball_qvel: slice
+    yaw_qpos: int
+    swing_qpos: int
+    swing_qvel: int
+    swing_actuator: int
+    direction_actuator: int
+    strike_pair: int
+    head_geom: int
+    ball_geom: int
+
+    def ball_rest_height(self, xy) -> float:
+        return float(self.green.height_at(np.asarray(xy, float))) + BALL_RADIUS_M
+
+
+def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
+    """Compile the putting scene for `green` (a putter.greens.Green)."""
+    heights = resample_heights(green, settings.cell_m)
+    rim_m = carve_cup(heights, green.size_m, green.hole_m,
+                      radius_m=settings.cup_carve_radius_m, depth_m=settings.cup_depth_m)
+    low_m, high_m = float(heights.min()), float(heights.max())
+    span_m = max(high_m - low_m, 1e-6)
+
+    spec = mujoco.MjSpec.from_file(str(SCENE_XML))
+    hfield = spec.hfield("green")
+    hfield.nrow, hfield.ncol = heights.shape
+    hfield.size = [green.size_m[0] / 2, green.size_m[1] / 2, span_m, HFIELD_BASE_M]
+    hfield.userdata = ((heights - low_m) / span_m).ravel().tolist()
+    green_geom = spec.geom("green")
+    green_geom.pos = [green.size_m[0] / 2, green.size_m[1] / 2, low_m]
+
+    mu_roll = rolling_friction_for_stimp(green.stimp_ft)
+    for name in ("green", "ball"):
+        friction = spec.geom(name).friction
+        spec.geom(name).friction = [friction[0], friction[1], mu_roll]
+
+    start_z = float(green.height_at(np.asarray(green.start_m, float))) + BALL_RADIUS_M
+    ball_start = np.array([green.start_m[0], green.start_m[1], start_z])
+    arm_base = ball_start + np.array([0.0, 0.0, SWING_PIVOT_HEIGHT_M])
+    spec.body("yaw_base").pos = arm_base.tolist()
+
+    model = spec.compile()
+
+    ball_joint = model.joint("ball")
+    qpos0, qvel0 = ball_joint.qposadr[0], ball_joint.dofadr[0]
+    return Scene(
+        model=model,
+        green=green,
+        rim_height_m=rim_m,
+        ball_start_m=ball_start,
+        arm_base_m=arm_base,
+        rolling_friction=mu_roll,
+        ball_qpos=slice(qpos0, qpos0 + 7),
+        ball_qvel=slice(qvel0, qvel0 + 6),
+        yaw_qpos=int(model.joint("yaw").qposadr[0]),
+        swing_qpos=int(model.joint("swing").qposadr[0]),
+        swing_qvel=int(model.joint("swing").dofadr[0]),
+        swing_actuator=model.actuator("swing").id,
+        direction_actuator=model.actuator("direction").id,
+        strike_pair=0,
+        head_geom=model.geom("head").id,
+        ball_geom=model.geom("ball").id,
+    )

@@ -1,0 +1,264 @@
+"""Simulate one putt: the arm swings, strikes the ball, and the ball rolls until it stops.
+
+A putt ends for one of four reasons (`StopReason`): the ball is at rest (for
+`rest_duration_s`, not a momentary pause), it dropped into the cup, it left
+the green, or the time limit passed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+
+import mujoco
+import numpy as np
+
+from putter.rules import BALL_DIAMETER_M, CUP_RADIUS_M
+from putter.scene import BACKSWING_RAD, Scene, SceneSettings, build_scene
+
+SAMPLE_STEPS = 10  # one trajectory sample (and stop check) per 10 ms of simulated time
+RAISED_ARM_RAD = -1.0  # swing angle that parks the head clear of a released ball
+
+
+class StopReason(str, enum.Enum):
+    AT_REST = "at_rest"
+    HOLED = "holed"
+    OFF_GREEN = "off_green"
+    TIMEOUT = "timeout"
+
+
+class CommandError(ValueError):
+    """A motor command outside the actuator's limits, or not finite."""
+
+
+class SimulationError(RuntimeError):
+    """MuJoCo warned or diverged during a putt."""
+
+
+@dataclasses.dataclass(frozen=True)
+class PuttResult:
+    """The outcome of one putt. Positions are in green coordinates (metres)."""
+
+    swing_radps: float
+    direction_deg: float
+    stop_reason: StopReason
+    final_position_m: np.ndarray
+    launch_speed_mps: float
+    launch_direction_deg: float
+    miss_distance_m: float  # along the start->hole line: + long, - short
+    miss_bearing_deg: float  # bearing(start->ball) - bearing(start->hole): + left, - right
+    sim_time_s: float
+    times_s: np.ndarray  # (N,)
+    ball_positions_m: np.ndarray  # (N, 3)
+    ball_quats_wxyz: np.ndarray  # (N, 4)
+    arm_positions_m: np.ndarray  # (N, 2, 3): yaw base and arm bodies
+    arm_quats_wxyz: np.ndarray  # (N, 2, 4)
+
+    @property
+    def holed(self) -> bool:
+        return self.stop_reason is StopReason.HOLED
+
+    def summary(self) -> dict:
+        """The JSON-ready outcome (the keys scripts rely on)."""
+        return {
+            "stop_reason": self.stop_reason.value,
+            "final_position_m": [round(float(v), 6) for v in self.final_position_m],
+            "launch_speed_mps": round(self.launch_speed_mps, 6),
+            "launch_direction_deg": round(self.launch_direction_deg, 6),
+            "miss_distance_m": round(self.miss_distance_m, 6),
+            "miss_bearing_deg": round(self.miss_bearing_deg, 6),
+            "swing_radps": self.swing_radps,
+            "direction_deg": self.direction_deg,
+            "sim_time_s": round(self.sim_time_s, 4),
+        }
+
+
+def bearing_deg(vector_xy) -> float:
+    """Bearing of a green-plane vector: 0 deg = +x (most right), 90 deg = +y (straight up the green)."""
+    return math.degrees(math.atan2(vector_xy[1], vector_xy[0]))
+
+
+def wrap_deg(angle_deg: float) -> float:
+    return (angle_deg + 180.0) % 360.0 - 180.0
+
+
+def miss_of(start_xy, hole_xy, final_xy) -> tuple[float, float]:
+    """(distance miss along the start->hole line, bearing miss) of a ball stopped at `final_xy`."""
+    to_hole = np.asarray(hole_xy, float) - np.asarray(start_xy, float)
+    to_ball = np.asarray(final_xy, float) - np.asarray(start_xy, float)
+    length = float(np.hypot(*to_hole))
+    along = float(to_ball @ to_hole) / length
+    bearing_miss = wrap_deg(bearing_deg(to_ball) - bearing_deg(to_hole)) if np.hypot(*to_ball) > 1e-9 else 0.0
+    return along - length, bearing_miss
+
+
+class PuttSimulator:
+    """Plays putts on one green. Every putt starts from the same reset state, so the
+    same command gives a bit-identical result.
+
+    Args:
+      green: a `putter.greens.Green`.
+      settings: scene settings (cell size, cup carving).
+      time_limit_s: simulated time after which a putt stops as `timeout`.
+      rest_speed_mps: the ball is at rest below this speed...
+      rest_duration_s: ...held for this long.
+    """
+
+    def __init__(self, green, *, settings: SceneSettings = SceneSettings(), time_limit_s: float = 30.0,
+                 rest_speed_mps: float = 0.005, rest_duration_s: float = 0.3):
+        self.scene: Scene = build_scene(green, settings)
+        self.green = green
+        self.model = self.scene.model
+        self.data = mujoco.MjData(self.model)
+        self.time_limit_s = time_limit_s
+        self.rest_speed_mps = rest_speed_mps
+        self.rest_duration_s = rest_duration_s
+        self._hole = np.asarray(green.hole_m, float)
+        self._start = np.asarray(green.start_m, float)
+        self._arm_bodies = [self.model.body("yaw_base").id, self.model.body("arm").id]
+        self._head_ball = {self.scene.head_geom, self.scene.ball_geom}
+        lo, hi = self.model.actuator_ctrlrange[self.scene.swing_actuator]
+        self.swing_limits_radps = (float(lo), float(hi))
+        lo, hi = np.degrees(self.model.actuator_ctrlrange[self.scene.direction_actuator])
+        self.direction_limits_deg = (float(lo), float(hi))
+
+    # -- commands -----------------------------------------------------------------
+    def check_command(self, swing_radps: float, direction_deg: float) -> None:
+        """Raise CommandError unless both commands are finite and inside the actuator limits."""
+        for name, value, (lo, hi), unit in (
+            ("swing_radps", swing_radps, self.swing_limits_radps, "rad/s"),
+            ("direction_deg", direction_deg, self.direction_limits_deg, "deg"),
+        ):
+            if not math.isfinite(value):
+                raise CommandError(f"{name}: {value} is not a finite number")
+            if not lo <= value <= hi:
+                raise CommandError(f"{name}: {value} {unit} is outside the actuator range [{lo:g}, {hi:g}]")
+        if swing_radps <= 0:
+            raise CommandError(f"swing_radps: {swing_radps} rad/s must be positive to strike the ball")
+
+    # -- simulation ---------------------------------------------------------------
+    def _reset(self, swing_radps: float, direction_deg: float) -> None:
+        m, d, s = self.model, self.data, self.scene
+        mujoco.mj_resetData(m, d)
+        d.qpos[s.ball_qpos] = [*s.ball_start_m, 1.0, 0.0, 0.0, 0.0]
+        yaw_rad = math.radians(direction_deg)
+        d.qpos[s.yaw_qpos] = yaw_rad  # the direction servo has settled before the stroke
+        d.qpos[s.swing_qpos] = -BACKSWING_RAD
+        d.ctrl[s.direction_actuator] = yaw_rad
+        d.ctrl[s.swing_actuator] = swing_radps
+        mujoco.mj_forward(m, d)
+
+    def _head_touches_ball(self) -> bool:
+        d = self.data
+        geoms = d.contact.geom[: d.ncon]
+        return any({int(a), int(b)} == self._head_ball for a, b in geoms)
+
+    def _check_health(self) -> None:
+        d = self.data
+        warned = [mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number > 0]
+        if warned or not np.isfinite(d.qpos).all() or not np.isfinite(d.qvel).all():
+            raise SimulationError(
+                f"MuJoCo diverged at t={d.time:.3f} s (warnings: {', '.join(warned) or 'none'}; "
+                f"qpos finite: {bool(np.isfinite(d.qpos).all())})")
+
+    def putt(self, swing_radps: float, direction_deg: float) -> PuttResult:
+        """Swing at `swing_radps` (velocity motor) aimed at `direction_deg` (direction motor)."""
+        swing_radps, direction_deg = float(swing_radps), float(direction_deg)
+        self.check_command(swing_radps, direction_deg)
+        self._reset(swing_radps, direction_deg)
+        samples = _Samples(self)
+        self._swing(samples)
+        return self._roll(samples, swing_radps, direction_deg)
+
+    def release(self, position_m, velocity_mps) -> PuttResult:
+        """Set the ball down at `position_m` (x, y) already rolling at `velocity_mps` (vx, vy),
+        with the arm lifted clear: a stimpmeter release, or a ball arriving at the cup."""
+        (x, y), (vx, vy) = np.asarray(position_m, float), np.asarray(velocity_mps, float)
+        self._reset(self.swing_limits_radps[1], 0.0)
+        s, d = self.scene, self.data
+        d.qpos[s.swing_qpos] = RAISED_ARM_RAD
+        d.ctrl[s.swing_actuator] = 0.0
+        d.qpos[s.ball_qpos][:3] = [x, y, s.ball_rest_height((x, y))]
+        radius = self.model.geom_size[s.ball_geom][0]
+        d.qvel[s.ball_qvel] = [vx, vy, 0.0, -vy / radius, vx / radius, 0.0]  # pure rolling
+        mujoco.mj_forward(self.model, d)
+        samples = _Samples(self)
+        return self._roll(samples, float("nan"), float("nan"), launch=(vx, vy))
+
+    def _swing(self, samples: "_Samples") -> None:
+        """Step until the head has struck and left the ball, then brake the head to 0 rad/s."""
+        m, d = self.model, self.data
+        touched, step = False, 0
+        while True:
+            mujoco.mj_step(m, d)
+            step += 1
+            touching = self._head_touches_ball()
+            touched |= touching
+            if touched and not touching:
+                break
+            if step % SAMPLE_STEPS == 0:
+                self._check_health()
+                samples.take()
+                if d.time > self.time_limit_s:
+                    raise SimulationError(f"the head never struck the ball within {self.time_limit_s} s")
+        d.ctrl[self.scene.swing_actuator] = 0.0
+
+    def _roll(self, samples: "_Samples", swing_radps: float, direction_deg: float, *, launch=None) -> PuttResult:
+        """Step until the ball rests, drops, leaves the green, or time runs out."""
+        m, d, s = self.model, self.data, self.scene
+        launch = d.qvel[s.ball_qvel][:2].copy() if launch is None else np.asarray(launch, float)
+        rest_samples = int(round(self.rest_duration_s / (SAMPLE_STEPS * m.opt.timestep)))
+        still = 0
+        while True:
+            mujoco.mj_step(m, d, SAMPLE_STEPS)
+            self._check_health()
+            samples.take()
+            pos = d.qpos[s.ball_qpos][:3]
+            if self._in_cup(pos):
+                reason = StopReason.HOLED
+                break
+            if not self.green.contains(pos[:2]):
+                reason = StopReason.OFF_GREEN
+                break
+            still = still + 1 if np.linalg.norm(d.qvel[s.ball_qvel][:3]) < self.rest_speed_mps else 0
+            if still >= rest_samples:
+                reason = StopReason.AT_REST
+                break
+            if d.time >= self.time_limit_s:
+                reason = StopReason.TIMEOUT
+                break
+
+        final = d.qpos[s.ball_qpos][:3].copy()
+        miss_d, miss_b = (0.0, 0.0) if reason is StopReason.HOLED else miss_of(self._start, self._hole, final[:2])
+        return PuttResult(
+            swing_radps=swing_radps, direction_deg=direction_deg, stop_reason=reason,
+            final_position_m=final, launch_speed_mps=float(np.hypot(*launch)),
+            launch_direction_deg=bearing_deg(launch),
+            miss_distance_m=miss_d, miss_bearing_deg=miss_b, sim_time_s=float(d.time),
+            **samples.arrays(),
+        )
+
+    def _in_cup(self, pos) -> bool:
+        """Dropped: inside the cup's radius and the ball's centre a diameter below the rim."""
+        return (np.hypot(pos[0] - self._hole[0], pos[1] - self._hole[1]) < CUP_RADIUS_M
+                and pos[2] < self.scene.rim_height_m - BALL_DIAMETER_M)
+
+
+class _Samples:
+    """Trajectory samples of the ball and arm bodies, taken every SAMPLE_STEPS steps."""
+
+    def __init__(self, sim: PuttSimulator):
+        self._data, self._ball, self._arm = sim.data, sim.scene.ball_qpos, sim._arm_bodies
+        self._rows: list[tuple] = []
+        self.take()
+
+    def take(self) -> None:
+        d = self._data
+        self._rows.append((d.time, d.qpos[self._ball].copy(), d.xpos[self._arm].copy(), d.xquat[self._arm].copy()))
+
+    def arrays(self) -> dict:
+        times, ball, arm_pos, arm_quat = zip(*self._rows)
+        ball = np.array(ball)
+        return {"times_s": np.array(times), "ball_positions_m": ball[:, :3], "ball_quats_wxyz": ball[:, 3:],
+                "arm_positions_m": np.array(arm_pos), "arm_quats_wxyz": np.array(arm_quat)}
