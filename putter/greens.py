@@ -77,7 +77,7 @@ class Green:
             raise _error(where, "heightfield", f"needs a 2-D grid of at least 2x2, got shape {heights.shape}")
         n_bad = int(np.count_nonzero(~np.isfinite(heights)))
         if n_bad:
-            raise _error(where, "heightfield", f"{n_bad} heights are NaN or inf")
+            raise _error(where, "heightfield", f"{n_bad} non-finite heights (NaN or inf)")
         heights.flags.writeable = False
         object.__setattr__(self, "heights_m", heights)
         size = _pair(self.size_m)
@@ -205,7 +205,6 @@ def _read_png(path: Path, where) -> np.ndarray:
 
 
 def _read_npy(path: Path, where) -> np.ndarray:
-    """Heights from a .npy; NaN and inf are rejected when the Green is built."""
     try:
         values = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError) as exc:
@@ -213,6 +212,9 @@ def _read_npy(path: Path, where) -> np.ndarray:
     if not isinstance(values, np.ndarray) or not (np.issubdtype(values.dtype, np.integer)
                                                    or np.issubdtype(values.dtype, np.floating)):
         raise _error(where, "heightfield", f"{path.name} must hold a real-valued array")
+    n_bad = int(np.count_nonzero(~np.isfinite(values)))
+    if n_bad:
+        raise _error(where, "heightfield", f"{path.name} has {n_bad} non-finite values (NaN or inf)")
     return values.astype(np.float64)
 
 
