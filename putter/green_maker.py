@@ -7,7 +7,10 @@ Every value is drawn from the generator:
   * hill spread: principal σ ~ U(0.6, 1.5) m each, rotated by an angle ~ U(0, π) (a full 2×2 covariance);
   * hill height ~ U(min_hill_height_m, max_hill_height_m), at most 1 m as in the thesis;
   * grass speed: stimp ~ U(7, 13) ft (slow … fast).
-The height and spread ranges keep the hill puttable: its steepest slope is about 0.61·h/σ.
+The hill's steepest slope is about 0.61·h/σ. A hill is redrawn (centre, spread and height) while the
+ground at the start or the hole is steeper than SPOT_SLOPE_MAX, so the ball can rest there: it cannot
+above about 7.8 % at stimp 10, or 5.7 % at stimp 13 (rest needs slope < rolling friction / ball radius).
+This favours lower hills: the median height is about 0.09 m rather than 0.16 m.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ HILL_ALONG_FRACTIONS = (0.3, 0.7)
 HILL_OFFSET_M = 0.5
 HILL_SIGMA_M = (0.6, 1.5)
 STIMP_FT = (7.0, 13.0)
+SPOT_SLOPE_MAX = 0.05  # rise over run at the start and the hole
 
 
 def hill_heights(x_m, y_m, *, height_m, centre_m, covariance_m2) -> np.ndarray:
@@ -42,6 +46,13 @@ def hill_heights(x_m, y_m, *, height_m, centre_m, covariance_m2) -> np.ndarray:
     dy = np.asarray(y_m, dtype=np.float64) - centre_m[1]
     mahalanobis2 = inv[0, 0] * dx**2 + 2 * inv[0, 1] * dx * dy + inv[1, 1] * dy**2
     return height_m * np.exp(-0.5 * mahalanobis2)
+
+
+def _slope(point, height_m, centre_m, covariance_m2) -> float:
+    """|∇z| of the Eq. 4.1 hill at a point: ∇z = -z Σ⁻¹ (p − μ)."""
+    offset = np.asarray(point) - centre_m
+    gradient = np.linalg.solve(covariance_m2, offset)
+    return float(height_m * np.exp(-0.5 * offset @ gradient) * np.linalg.norm(gradient))
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,17 +78,23 @@ def draw_green(rng: np.random.Generator, *, size_m=(5.0, 7.0), min_hill_height_m
     hole = size * rng.uniform((X_FRACTIONS[0], HOLE_Y_FRACTIONS[0]), (X_FRACTIONS[1], HOLE_Y_FRACTIONS[1]))
     line = hole - start
     left = np.array([-line[1], line[0]]) / np.linalg.norm(line)
-    centre = start + rng.uniform(*HILL_ALONG_FRACTIONS) * line + rng.uniform(-HILL_OFFSET_M, HILL_OFFSET_M) * left
-    sigmas = rng.uniform(*HILL_SIGMA_M, size=2)
-    angle = rng.uniform(0.0, np.pi)
-    rotation = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
-    covariance = rotation @ np.diag(sigmas**2) @ rotation.T
+    while True:
+        centre = (start + rng.uniform(*HILL_ALONG_FRACTIONS) * line
+                  + rng.uniform(-HILL_OFFSET_M, HILL_OFFSET_M) * left)
+        sigmas = rng.uniform(*HILL_SIGMA_M, size=2)
+        angle = rng.uniform(0.0, np.pi)
+        rotation = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+        covariance = rotation @ np.diag(sigmas**2) @ rotation.T
+        covariance = (covariance + covariance.T) / 2
+        height = float(rng.uniform(min_hill_height_m, max_hill_height_m))
+        if max(_slope(p, height, centre, covariance) for p in (start, hole)) <= SPOT_SLOPE_MAX:
+            break
     return GreenDraw(
         start_m=tuple(start.tolist()),
         hole_m=tuple(hole.tolist()),
-        hill_height_m=float(rng.uniform(min_hill_height_m, max_hill_height_m)),
+        hill_height_m=height,
         hill_centre_m=tuple(centre.tolist()),
-        hill_covariance_m2=(covariance + covariance.T) / 2,
+        hill_covariance_m2=covariance,
         stimp_ft=float(rng.uniform(*STIMP_FT)),
     )
 

@@ -66,7 +66,7 @@ def bean_outline(n_points: int = 72) -> np.ndarray:
 
 
 def two_hills_curved() -> Green:
-    hills = [dict(height_m=0.15, centre_m=(3.3, 2.3), covariance_m2=[[0.64, -0.15], [-0.15, 0.81]]),
+    hills = [dict(height_m=0.15, centre_m=(3.3, 2.8), covariance_m2=[[0.64, -0.15], [-0.15, 0.64]]),
              dict(height_m=0.12, centre_m=(1.3, 4.5), covariance_m2=[[0.49, 0.1], [0.1, 0.64]])]
     x_m, y_m = grid(0.02)
     heights_m = sum(hill_heights(x_m, y_m, **hill) for hill in hills)

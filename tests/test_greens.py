@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from putter.green_maker import HILL_MAX_HEIGHT_M, draw_green, hill_heights, make_random_green
+from putter.green_maker import HILL_MAX_HEIGHT_M, SPOT_SLOPE_MAX, draw_green, hill_heights, make_random_green
 from putter.greens import (HOLE_MIN_EDGE_DISTANCE_M, Green, GreenError, bundled_greens, load_green,
                            resolve_green, save_green)
 from putter.rules import CUP_RADIUS_M
@@ -271,6 +271,15 @@ def test_random_green_layout_matches_the_thesis():
         sigmas = np.sqrt(np.linalg.eigvalsh(draw.hill_covariance_m2))
         assert np.all((0.6 <= sigmas) & (sigmas <= 1.5))
         assert draw.hill_covariance_m2[0, 1] != 0  # a full covariance, not axis-aligned
+
+
+def test_random_green_is_gentle_at_start_and_hole():
+    for seed in range(20):
+        green = random_green(seed)
+        for point in (np.array(green.start_m), np.array(green.hole_m)):
+            step = np.array([[1e-3, 0.0], [0.0, 1e-3]])
+            gradient = (green.height_at(point + step) - green.height_at(point - step)) / 2e-3
+            assert np.linalg.norm(gradient) <= SPOT_SLOPE_MAX + 0.005
 
 
 def test_random_green_matches_its_draw():
