@@ -4,7 +4,7 @@ import numpy as np
 
 from controllers import persistence
 from controllers.fuzzy import RuleBase
-from controllers.validation import finite_array, in_interval
+from controllers.validation import finite_array, finite_scalar, in_interval
 
 
 class FuzzyQLearner:
@@ -33,36 +33,43 @@ class FuzzyQLearner:
         self.trace_decay = in_interval("trace_decay", trace_decay, 0.0, 1.0)
         self.q = np.zeros_like(actions)
         self.traces = np.zeros_like(actions)
-        self._rows = np.arange(n_rules)
-        self._pending = None  # (alpha_norm, local indices, global Q) of the last act()
+        self._pending = None  # (firing rules, their local indices, their alpha_norm, global Q) of the last act()
 
     @property
     def n_actions(self):
         return self.actions.shape[1]
 
-    def choose_local(self, rng, *, explore=True):
-        """EEP per rule: a random j with probability epsilon, else argmax_j q_ij with random ties."""
-        draws = rng.random((self.q.shape[0], self.n_actions + 2))  # [explore?, random j, tie-break noise...]
-        is_best = self.q == self.q.max(axis=1, keepdims=True)
-        local = np.argmax(np.where(is_best, draws[:, 2:], -1.0), axis=1)
+    def choose_local(self, rng, rules, *, explore=True):
+        """EEP for each rule in `rules`: a random j with probability epsilon, else argmax_j q_ij, random ties."""
+        q = self.q[rules]
+        draws = rng.random((rules.size, self.n_actions + 2))  # [explore?, random j, tie-break noise per j]
+        local = np.argmax(np.where(q == q.max(axis=1, keepdims=True), draws[:, 2:], -1.0), axis=1)
         if not explore:
             return local
         return np.where(draws[:, 0] < self.epsilon, (draws[:, 1] * self.n_actions).astype(local.dtype), local)
 
     def act(self, state, rng, *, explore=True):
-        """Global action a(s) (Eq. 2.9) and info {"local", "alpha_norm", "q"}; remembered for update()."""
+        """Global action a(s) and Q(s, a) (Eq. 2.9); remembered for update().
+
+        Only firing rules (alpha > 0) choose; info holds "rules" (their indices), "local" (the
+        singleton index each chose), "alpha_norm" (all rules) and "q" (the global Q).
+        """
         _, alpha_norm = self.rule_base.truth(state)
         if alpha_norm.ndim != 1:
             raise ValueError(f"state must have shape ({self.rule_base.n_inputs},), one state, got {np.shape(state)}")
-        local = self.choose_local(rng, explore=explore)
-        action = alpha_norm @ self.actions[self._rows, local]
-        q = alpha_norm @ self.q[self._rows, local]
-        self._pending = (alpha_norm, local, q)
-        return action, {"local": local, "alpha_norm": alpha_norm, "q": q}
+        rules = np.flatnonzero(alpha_norm)
+        local = self.choose_local(rng, rules, explore=explore)
+        weights = alpha_norm[rules]
+        action = weights @ self.actions[rules, local]
+        q = weights @ self.q[rules, local]
+        self._pending = (rules, local, weights, q)
+        return action, {"rules": rules, "local": local, "alpha_norm": alpha_norm, "q": q}
 
     def value(self, state):
         """V*(s) = sum_i alpha_norm_i max_j q_ij."""
-        return self.rule_base.truth(state)[1] @ self.q.max(axis=1)
+        alpha_norm = self.rule_base.truth(state)[1]
+        rules = np.flatnonzero(alpha_norm)
+        return alpha_norm[rules] @ self.q[rules].max(axis=1)
 
     def update(self, reward, next_state, terminal):
         """TD step on the last act(): dQ = r + gamma V*(s') - Q(s, a), V* = 0 if terminal (Eq. 2.10).
@@ -72,12 +79,12 @@ class FuzzyQLearner:
         """
         if self._pending is None:
             raise RuntimeError("update() needs a preceding act()")
-        reward = float(finite_array("reward", reward, shape=()))
-        alpha_norm, local, q = self._pending
+        reward = finite_scalar("reward", reward)
+        rules, local, weights, q = self._pending
         next_value = 0.0 if terminal else self.value(next_state)
         td_error = reward + self.discount * next_value - q
         self.traces *= self.discount * self.trace_decay
-        self.traces[self._rows, local] += alpha_norm
+        self.traces[rules, local] += weights
         self.q += (self.learning_rate * td_error) * self.traces
         self._pending = None
         return td_error

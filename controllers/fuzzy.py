@@ -74,7 +74,7 @@ def _triangles(offset, left_slope, right_slope):
     return np.maximum(np.minimum(1.0 + offset * left_slope, 1.0 - offset * right_slope), 0.0)
 
 
-_TNORMS = {"product": np.prod, "min": np.min}
+_TNORMS = {"product": np.multiply, "min": np.minimum}
 
 
 class RuleBase:
@@ -98,8 +98,8 @@ class RuleBase:
         self._centres = np.concatenate([p.centres for p in self.partitions])
         self._left_slope = np.concatenate([p.left_slope for p in self.partitions])
         self._right_slope = np.concatenate([p.right_slope for p in self.partitions])
-        self._rule_flat_words = self.rule_words + np.concatenate([[0], np.cumsum(sizes)[:-1]])
-        self._reduce = _TNORMS[tnorm]
+        self._word_slices = [slice(start, start + size) for start, size in zip(np.cumsum([0] + sizes[:-1]), sizes)]
+        self._combine = _TNORMS[tnorm]
 
     @property
     def n_inputs(self):
@@ -121,10 +121,15 @@ class RuleBase:
         return _triangles(states[..., self._input_of_word] - self._centres, self._left_slope, self._right_slope)
 
     def truth(self, states):
-        """Truth values alpha (Eq. 3.1) and normalised alpha / sum(alpha), each (..., n_rules)."""
-        alpha = self._reduce(self.memberships(states)[..., self._rule_flat_words], axis=-1)
-        total = alpha.sum(axis=-1, keepdims=True)
-        return alpha, np.divide(alpha, total, out=np.zeros_like(alpha), where=total > 0)
+        """Truth values alpha (Eq. 3.1) and normalised alpha / sum(alpha), each (..., n_rules).
+
+        With strong partitions some word of every input has a positive degree, so sum(alpha) > 0.
+        """
+        degrees = self.memberships(states)
+        alpha = degrees[..., self._word_slices[0]]
+        for words in self._word_slices[1:]:  # grid: combine with the next input's words, last fastest
+            alpha = self._combine(alpha[..., :, None], degrees[..., None, words]).reshape(*alpha.shape[:-1], -1)
+        return alpha, alpha / alpha.sum(axis=-1, keepdims=True)
 
     def rule_text(self, rule):
         """Rule `rule` as "IF distance is Long AND grass is Normal AND ..."."""

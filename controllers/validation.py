@@ -1,5 +1,7 @@
 """Argument checks shared by the fuzzy learners: each error names the argument and what it expects."""
 
+import math
+
 import numpy as np
 
 
@@ -18,9 +20,20 @@ def finite_array(name, value, *, shape=None, last_dim=None, ndim=None):
         raise ValueError(f"{name} must have shape (..., {last_dim}), got {array.shape}")
     if ndim is not None and array.ndim != ndim:
         raise ValueError(f"{name} must have {ndim} axes, got shape {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise ValueError(f"{name} must be finite (no NaN or inf), got {array!r}")
     return array
+
+
+def finite_scalar(name, value):
+    """Return `value` as a finite float."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError) as err:
+        raise TypeError(f"{name} must be a finite number, got {value!r}") from err
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    return value
 
 
 def positive_int(name, value):

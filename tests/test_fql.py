@@ -7,7 +7,7 @@ from controllers.fuzzy import RuleBase
 
 class ScriptedRng:
     """Stands in for numpy.random.Generator: FuzzyQLearner.choose_local draws one
-    rng.random((n_rules, J + 2)) per act, columns [explore?, random j, tie-break noise per j]."""
+    rng.random((n_firing_rules, J + 2)) per act, columns [explore?, random j, tie-break noise per j]."""
 
     def __init__(self, *draws):
         self.draws = list(draws)
@@ -32,6 +32,7 @@ def test_two_rules_two_actions_by_hand():
     #   e[0,1] = 0.75, e[1,0] = 0.25; q += 0.5*1*e -> q[0,1] = 0.375, q[1,0] = 0.125.
     action, info = learner.act([0.25], ScriptedRng([[0.5, 0.0, 0.1, 0.9], [0.5, 0.0, 0.9, 0.1]]))
     assert action == 12.5 and info["q"] == 0.0
+    np.testing.assert_array_equal(info["rules"], [0, 1])
     np.testing.assert_array_equal(info["local"], [1, 0])
     np.testing.assert_array_equal(info["alpha_norm"], [0.75, 0.25])
     assert learner.update(1.0, [0.5], terminal=False) == 1.0
@@ -67,9 +68,9 @@ def test_zero_trace_decay_equals_plain_fql_exactly():
             _, info = learner.act(state, rng)
             # Plain one-step FQL: only the chosen q_ij move, by beta * dQ * alpha_norm_i.
             plain_value = 0.0 if terminal else rules.truth(next_state)[1] @ plain_q.max(axis=1)
-            chosen = (np.arange(rules.n_rules), info["local"])
-            delta = reward + 0.8 * plain_value - info["alpha_norm"] @ plain_q[chosen]
-            plain_q[chosen] += 0.3 * delta * info["alpha_norm"]
+            chosen, weights = (info["rules"], info["local"]), info["alpha_norm"][info["rules"]]
+            delta = reward + 0.8 * plain_value - weights @ plain_q[chosen]
+            plain_q[chosen] += 0.3 * delta * weights
             learner.update(reward, next_state, terminal)
             np.testing.assert_array_equal(learner.q, plain_q)
         learner.end_episode()
@@ -79,14 +80,22 @@ def test_zero_trace_decay_equals_plain_fql_exactly():
 
 def test_eep_explores_with_epsilon_and_breaks_ties_at_random():
     learner = two_rule_learner(epsilon=0.2)
-    rng = np.random.default_rng(3)
-    ties = np.array([learner.choose_local(rng) for _ in range(4000)])
+    rng, both = np.random.default_rng(3), np.arange(2)
+    ties = np.array([learner.choose_local(rng, both) for _ in range(4000)])
     assert abs(ties.mean() - 0.5) < 0.03  # all q = 0: either singleton, evenly
     learner.q[:] = [[1.0, 0.0], [0.0, 1.0]]
-    picks = np.array([learner.choose_local(rng) for _ in range(4000)])
+    picks = np.array([learner.choose_local(rng, both) for _ in range(4000)])
     non_greedy = np.mean(picks != [0, 1], axis=0)
     np.testing.assert_allclose(non_greedy, 0.2 / 2, atol=0.02)  # random j hits the greedy one half the time
-    np.testing.assert_array_equal(learner.choose_local(rng, explore=False), [0, 1])
+    np.testing.assert_array_equal(learner.choose_local(rng, both, explore=False), [0, 1])
+
+
+def test_only_firing_rules_choose():
+    rules = RuleBase([("x", [0.0, 1.0, 2.0], ["L", "M", "H"]), ("y", [0.0, 1.0], ["N", "P"])])
+    learner = FuzzyQLearner(rules, [-1.0, 1.0])
+    action, info = learner.act([0.5, 1.0], np.random.default_rng(0))  # x: L .5 / M .5, y: P 1
+    np.testing.assert_array_equal(info["rules"], [1, 3])  # (L, P) and (M, P)
+    assert info["alpha_norm"].shape == (6,) and action in (-1.0, 0.0, 1.0)
 
 
 def test_end_episode_decays_epsilon_and_clears_traces():
