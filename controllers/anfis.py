@@ -124,9 +124,10 @@ class ANFIS:
         """RLS with forgetting on the consequents alone, premises fixed (Eq. 3.3); returns the prior output."""
         if self.mode == "lse":
             raise ValueError("rls_update needs a consequent-only covariance; mode 'lse' estimates all parameters, use partial_fit")
-        forward = self._forward(self._sample(x, y_desired)[0][None])
+        x, y_desired = self._sample(x, y_desired)
+        forward = self._forward(x[None])
         y_before = float(forward.y[0])
-        self.theta += self._rls_step(forward.regressors[0], float(y_desired) - y_before).reshape(self.theta.shape)
+        self.theta += self._rls_step(forward.regressors[0], y_desired - y_before).reshape(self.theta.shape)
         return y_before
 
     def partial_fit(self, x, y_desired):
@@ -138,8 +139,8 @@ class ANFIS:
         x, y_desired = self._sample(x, y_desired)
         forward = self._forward(x[None])
         y_before = float(forward.y[0])
-        m = self.n_mf_total
         if self.mode == "lse":
+            m = self.n_mf_total
             jacobian = np.concatenate([*self._premise_jacobians(forward), forward.regressors], axis=1)[0]
             self._apply_step(*np.split(self._rls_step(jacobian, y_desired - y_before), [m, 2 * m, 3 * m]))
             return y_before
