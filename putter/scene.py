@@ -34,7 +34,10 @@ class SceneSettings:
 
     cell_m: float = 0.01
     cup_depth_m: float = CUP_DEPTH_M + 0.01
-    cup_carve_radius_m: float = CUP_RADIUS_M
+    # Vertices within this radius drop to the cup's floor. The triangles from the last
+    # dropped vertex to the first kept one slope over one cell, so carving a little inside
+    # the real 54 mm radius gives the measured real capture speed (docs/RESULTS.md).
+    cup_carve_radius_m: float = 0.050
 
 
 @lru_cache(maxsize=1)
@@ -53,25 +56,31 @@ def rolling_friction_for_stimp(stimp_ft: float) -> float:
     return float(mu[i] * (stimp_ft / stimp[i]) ** slope[i])
 
 
-def resample_heights(green, cell_m: float) -> np.ndarray:
-    """The green's heights bilinearly resampled onto a grid of `cell_m` cells (rows along y)."""
-    size_x, size_y = green.size_m
-    n_cols = int(round(size_x / cell_m)) + 1
-    n_rows = int(round(size_y / cell_m)) + 1
+def hole_aligned_axes(green, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Grid axes (x, y) of `cell_m` spacing that cover the green and put a vertex exactly on the hole,
+    so that the carved cup has the same shape on every green."""
+    axes = []
+    for extent, hole in zip(green.size_m, green.hole_m):
+        first = hole - np.ceil(hole / cell_m - 1e-9) * cell_m
+        count = int(np.ceil((extent - first) / cell_m - 1e-9)) + 1
+        axes.append(first + cell_m * np.arange(count))
+    return axes[0], axes[1]
+
+
+def resample_heights(green, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
+    """The green's heights bilinearly resampled at grid axes (x_m, y_m); rows along y."""
     src_rows, src_cols = green.heights_m.shape
-    rows = np.linspace(0, src_rows - 1, n_rows)
-    cols = np.linspace(0, src_cols - 1, n_cols)
+    rows = y_m / green.size_m[1] * (src_rows - 1)
+    cols = x_m / green.size_m[0] * (src_cols - 1)
     grid_r, grid_c = np.meshgrid(rows, cols, indexing="ij")
     return map_coordinates(green.heights_m, [grid_r, grid_c], order=1, mode="nearest")
 
 
-def carve_cup(heights_m: np.ndarray, size_m, hole_m, *, radius_m: float, depth_m: float) -> float:
+def carve_cup(heights_m: np.ndarray, x_m, y_m, hole_m, *, radius_m: float, depth_m: float) -> float:
     """Lower every vertex within `radius_m` of the hole to `depth_m` below the rim; returns the rim height."""
-    n_rows, n_cols = heights_m.shape
-    y = np.linspace(0, size_m[1], n_rows)[:, None]
-    x = np.linspace(0, size_m[0], n_cols)[None, :]
-    inside = (x - hole_m[0]) ** 2 + (y - hole_m[1]) ** 2 <= radius_m**2
-    ring = ((x - hole_m[0]) ** 2 + (y - hole_m[1]) ** 2 <= (radius_m + 0.02) ** 2) & ~inside
+    dist2 = (x_m[None, :] - hole_m[0]) ** 2 + (y_m[:, None] - hole_m[1]) ** 2
+    inside = dist2 <= radius_m**2
+    ring = (dist2 <= (radius_m + 0.02) ** 2) & ~inside
     rim_m = float(heights_m[ring].mean())
     heights_m[inside] = rim_m - depth_m
     return rim_m
@@ -84,6 +93,7 @@ class Scene:
     model: mujoco.MjModel
     green: object
     rim_height_m: float
+    floor_height_m: float  # the lowest point of the heightfield (the cup floor)
     ball_start_m: np.ndarray
     arm_base_m: np.ndarray
     rolling_friction: float
@@ -104,8 +114,9 @@ class Scene:
 
 def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
     """Compile the putting scene for `green` (a putter.greens.Green)."""
-    heights = resample_heights(green, settings.cell_m)
-    rim_m = carve_cup(heights, green.size_m, green.hole_m,
+    x_m, y_m = hole_aligned_axes(green, settings.cell_m)
+    heights = resample_heights(green, x_m, y_m)
+    rim_m = carve_cup(heights, x_m, y_m, green.hole_m,
                       radius_m=settings.cup_carve_radius_m, depth_m=settings.cup_depth_m)
     low_m, high_m = float(heights.min()), float(heights.max())
     span_m = max(high_m - low_m, 1e-6)
@@ -113,10 +124,10 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
     spec = mujoco.MjSpec.from_file(str(SCENE_XML))
     hfield = spec.hfield("green")
     hfield.nrow, hfield.ncol = heights.shape
-    hfield.size = [green.size_m[0] / 2, green.size_m[1] / 2, span_m, HFIELD_BASE_M]
+    hfield.size = [(x_m[-1] - x_m[0]) / 2, (y_m[-1] - y_m[0]) / 2, span_m, HFIELD_BASE_M]
     hfield.userdata = ((heights - low_m) / span_m).ravel().tolist()
     green_geom = spec.geom("green")
-    green_geom.pos = [green.size_m[0] / 2, green.size_m[1] / 2, low_m]
+    green_geom.pos = [(x_m[0] + x_m[-1]) / 2, (y_m[0] + y_m[-1]) / 2, low_m]
 
     mu_roll = rolling_friction_for_stimp(green.stimp_ft)
     for name in ("green", "ball"):
@@ -136,6 +147,7 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
         model=model,
         green=green,
         rim_height_m=rim_m,
+        floor_height_m=low_m,
         ball_start_m=ball_start,
         arm_base_m=arm_base,
         rolling_friction=mu_roll,

@@ -18,6 +18,7 @@ from putter.rules import BALL_DIAMETER_M, CUP_RADIUS_M
 from putter.scene import BACKSWING_RAD, Scene, SceneSettings, build_scene
 
 SAMPLE_STEPS = 10  # one trajectory sample (and stop check) per 10 ms of simulated time
+STRIKE_ZONE_RAD = 0.02  # within this swing angle of the ball, step one by one to catch the separation
 RAISED_ARM_RAD = -1.0  # swing angle that parks the head clear of a released ball
 
 
@@ -116,6 +117,7 @@ class PuttSimulator:
         self.rest_duration_s = rest_duration_s
         self._hole = np.asarray(green.hole_m, float)
         self._start = np.asarray(green.start_m, float)
+        self._on_green = OnGreenMask(green, settings.cell_m)
         self._arm_bodies = [self.model.body("yaw_base").id, self.model.body("arm").id]
         self._head_ball = {self.scene.head_geom, self.scene.ball_geom}
         lo, hi = self.model.actuator_ctrlrange[self.scene.swing_actuator]
@@ -156,8 +158,8 @@ class PuttSimulator:
 
     def _check_health(self) -> None:
         d = self.data
-        warned = [mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number > 0]
-        if warned or not np.isfinite(d.qpos).all() or not np.isfinite(d.qvel).all():
+        if d.warning.number.any() or not math.isfinite(d.qpos.sum() + d.qvel.sum()):
+            warned = [mujoco.mjtWarning(i).name for i, n in enumerate(d.warning.number) if n > 0]
             raise SimulationError(
                 f"MuJoCo diverged at t={d.time:.3f} s (warnings: {', '.join(warned) or 'none'}; "
                 f"qpos finite: {bool(np.isfinite(d.qpos).all())})")
@@ -188,21 +190,29 @@ class PuttSimulator:
 
     def _swing(self, samples: "_Samples") -> None:
         """Step until the head has struck and left the ball, then brake the head to 0 rad/s."""
-        m, d = self.model, self.data
-        touched, step = False, 0
+        m, d, s = self.model, self.data, self.scene
+        # Far from the ball, step in chunks: the head cannot cover the gap left within one chunk.
+        sample_s = SAMPLE_STEPS * m.opt.timestep
+        chunk_rad = 2.0 * d.ctrl[s.swing_actuator] * sample_s
+        while d.qpos[s.swing_qpos] + chunk_rad < -STRIKE_ZONE_RAD:
+            mujoco.mj_step(m, d, SAMPLE_STEPS)
+            self._check_health()
+            samples.take()
+        touched, last_sample_s = False, d.time
         while True:
             mujoco.mj_step(m, d)
-            step += 1
+            self._check_health()  # MuJoCo resets the data on a warning, so check every step here
             touching = self._head_touches_ball()
             touched |= touching
             if touched and not touching:
                 break
-            if step % SAMPLE_STEPS == 0:
-                self._check_health()
+            if d.time - last_sample_s >= sample_s - 1e-9:
                 samples.take()
-                if d.time > self.time_limit_s:
-                    raise SimulationError(f"the head never struck the ball within {self.time_limit_s} s")
-        d.ctrl[self.scene.swing_actuator] = 0.0
+                last_sample_s = d.time
+            if d.time > self.time_limit_s:
+                raise SimulationError(f"the head never struck the ball within {self.time_limit_s} s")
+        samples.take()  # the moment of separation
+        d.ctrl[s.swing_actuator] = 0.0
 
     def _roll(self, samples: "_Samples", swing_radps: float, direction_deg: float, *, launch=None) -> PuttResult:
         """Step until the ball rests, drops, leaves the green, or time runs out."""
@@ -215,10 +225,13 @@ class PuttSimulator:
             self._check_health()
             samples.take()
             pos = d.qpos[s.ball_qpos][:3]
+            if pos[2] < s.floor_height_m:
+                raise SimulationError(f"the ball fell through the green at t={d.time:.3f} s "
+                                      f"(z = {pos[2]:.3f} m, below the cup floor)")
             if self._in_cup(pos):
                 reason = StopReason.HOLED
                 break
-            if not self.green.contains(pos[:2]):
+            if not self._on_green(pos[0], pos[1]):
                 reason = StopReason.OFF_GREEN
                 break
             still = still + 1 if np.linalg.norm(d.qvel[s.ball_qvel][:3]) < self.rest_speed_mps else 0
@@ -243,6 +256,23 @@ class PuttSimulator:
         """Dropped: inside the cup's radius and the ball's centre a diameter below the rim."""
         return (np.hypot(pos[0] - self._hole[0], pos[1] - self._hole[1]) < CUP_RADIUS_M
                 and pos[2] < self.scene.rim_height_m - BALL_DIAMETER_M)
+
+
+class OnGreenMask:
+    """`green.contains` precomputed on a grid of `cell_m` cells, for a cheap check in the putt loop."""
+
+    def __init__(self, green, cell_m: float):
+        self._size = green.size_m
+        n_cols, n_rows = (int(round(extent / cell_m)) + 1 for extent in green.size_m)
+        y, x = np.meshgrid(np.linspace(0, self._size[1], n_rows), np.linspace(0, self._size[0], n_cols),
+                           indexing="ij")
+        self._mask = np.asarray(green.contains(np.stack([x, y], axis=-1)))
+        self._scale = ((n_cols - 1) / self._size[0], (n_rows - 1) / self._size[1])
+
+    def __call__(self, x: float, y: float) -> bool:
+        if not (0.0 <= x <= self._size[0] and 0.0 <= y <= self._size[1]):
+            return False
+        return bool(self._mask[int(round(y * self._scale[1])), int(round(x * self._scale[0]))])
 
 
 class _Samples:

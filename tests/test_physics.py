@@ -1,0 +1,103 @@
+"""Physics checked against physical facts: stimpmeter, cup capture, straight rolls, the arm."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from putter.rules import CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
+from putter.sim import PuttSimulator, StopReason
+from tests.conftest import flat_green
+
+STIMP_RELEASE_M = (2.5, 0.5)
+
+
+@pytest.mark.parametrize("stimp_ft", [7.0, 8.5, 10.0, 11.5, 13.0])
+def test_stimpmeter_roll_matches_the_green_speed(stimp_ft):
+    """A ball released rolling at 1.83 m/s on flat ground rolls `stimp_ft` feet, within 3 %."""
+    sim = PuttSimulator(flat_green(stimp_ft=stimp_ft, hole_m=(4.5, 6.5)))
+    result = sim.release(STIMP_RELEASE_M, (0.0, STIMP_LAUNCH_SPEED_MPS))
+    assert result.stop_reason is StopReason.AT_REST
+    rolled_ft = np.hypot(*(result.final_position_m[:2] - STIMP_RELEASE_M)) / FOOT_M
+    assert rolled_ft == pytest.approx(stimp_ft, rel=0.03)
+
+
+def arrive_at_cup(sim, speed_mps, offset_m):
+    """Release the ball 8 cm before the hole, `offset_m` to its side, rolling straight up the green."""
+    hx, hy = sim.green.hole_m
+    return sim.release((hx + offset_m, hy - 0.08), (0.0, speed_mps))
+
+
+def capture_speed_mps(sim, offset_m, low=0.5, high=3.0, iterations=12):
+    """The fastest entry speed that still drops, by bisection (assumes one speed window)."""
+    assert arrive_at_cup(sim, low, offset_m).holed
+    for _ in range(iterations):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if arrive_at_cup(sim, mid, offset_m).holed else (low, mid)
+    return low
+
+
+def test_centred_ball_drops_up_to_a_real_capture_speed(short_flat_sim):
+    """Real cups capture a centred ball up to about 1.6 m/s; the bound is 1.45-1.85 m/s."""
+    assert 1.45 <= capture_speed_mps(short_flat_sim, 0.0) <= 1.85
+
+
+def test_off_centre_balls_drop_only_at_lower_speeds(short_flat_sim):
+    centred = capture_speed_mps(short_flat_sim, 0.0)
+    half = capture_speed_mps(short_flat_sim, 0.5 * CUP_RADIUS_M)
+    edge = capture_speed_mps(short_flat_sim, 0.8 * CUP_RADIUS_M)
+    assert edge < half < centred
+
+
+@pytest.mark.parametrize("offset_m", [0.0, 0.5 * CUP_RADIUS_M])
+def test_fast_ball_skips_or_lips_out(short_flat_sim, offset_m):
+    result = arrive_at_cup(short_flat_sim, 3.0, offset_m)
+    assert not result.holed
+    assert result.final_position_m[1] > short_flat_sim.green.hole_m[1] + CUP_RADIUS_M
+
+
+def test_ball_in_the_cup_stays_there(short_flat_sim):
+    result = arrive_at_cup(short_flat_sim, 0.6, 0.0)
+    assert result.holed
+    sim = short_flat_sim
+    still = dataclasses.replace(result)  # the putt stops on the drop; keep stepping to see it settle
+    import mujoco
+    mujoco.mj_step(sim.model, sim.data, 2000)
+    ball = sim.data.qpos[sim.scene.ball_qpos][:3]
+    assert np.hypot(*(ball[:2] - np.asarray(sim.green.hole_m))) < CUP_RADIUS_M
+    assert ball[2] < sim.scene.rim_height_m - 0.05
+    assert still.stop_reason is StopReason.HOLED
+
+
+def straight_roll_drift_m(sim, bearing_deg, distance_m=3.0):
+    """Sideways offset of a 3 m roll released along `bearing_deg` from the green's start."""
+    speed = np.sqrt(2 * 5.49 / sim.green.stimp_ft * distance_m)
+    direction = np.array([np.cos(np.radians(bearing_deg)), np.sin(np.radians(bearing_deg))])
+    start = np.asarray(sim.green.start_m)
+    result = sim.release(start, speed * direction)
+    offset = result.final_position_m[:2] - start
+    return float(direction[0] * offset[1] - direction[1] * offset[0]), float(offset @ direction)
+
+
+def test_straight_rolls_on_flat_green_barely_drift(wide_flat_sim):
+    """Edge contacts between hfield prisms push a rolling ball sideways; keep it <= 20 mm over 3 m."""
+    drifts, rolls = zip(*(straight_roll_drift_m(wide_flat_sim, b) for b in np.arange(16) * 22.5))
+    assert max(abs(d) for d in drifts) <= 0.020
+    assert np.ptp(rolls) < 0.03 * np.mean(rolls)
+
+
+def test_launch_speed_is_linear_in_the_swing_command(short_flat_sim):
+    swings = np.linspace(0.2, 4.0, 9)
+    speeds = np.array([short_flat_sim.putt(w, 90.0).launch_speed_mps for w in swings])
+    assert np.all(np.diff(speeds) > 0)
+    slope, intercept = np.polyfit(swings, speeds, 1)
+    residual = speeds - (slope * swings + intercept)
+    r_squared = 1 - residual @ residual / np.sum((speeds - speeds.mean()) ** 2)
+    assert r_squared >= 0.999
+
+
+@pytest.mark.parametrize("direction_deg", [-150.0, -30.0, 0.0, 45.0, 90.0, 123.07, 179.0])
+def test_launch_direction_follows_the_direction_motor(wide_flat_sim, direction_deg):
+    result = wide_flat_sim.putt(1.0, direction_deg)
+    error = (result.launch_direction_deg - direction_deg + 180) % 360 - 180
+    assert abs(error) <= 0.05

@@ -1,0 +1,102 @@
+"""The putt simulator: determinism, stop reasons, miss geometry, and clear errors."""
+
+import numpy as np
+import pytest
+
+from putter.greens import load_green, resolve_green
+from putter.rules import BALL_RADIUS_M
+from putter.sim import CommandError, PuttSimulator, SimulationError, StopReason, miss_of
+from tests.conftest import flat_green
+
+ARRAYS = ("final_position_m", "times_s", "ball_positions_m", "ball_quats_wxyz", "arm_positions_m", "arm_quats_wxyz")
+
+
+def test_same_command_gives_bit_identical_results(bundled_sims):
+    sim = bundled_sims["single_hill"]
+    first = sim.putt(1.7, 110.0)
+    sim.putt(0.8, 60.0)  # an unrelated putt in between must leave no trace
+    again = sim.putt(1.7, 110.0)
+    fresh = PuttSimulator(sim.green).putt(1.7, 110.0)
+    for other in (again, fresh):
+        assert other.summary() == first.summary()
+        for name in ARRAYS:
+            assert np.array_equal(getattr(other, name), getattr(first, name)), name
+
+
+def test_short_putt_comes_to_rest_on_the_green(short_flat_sim):
+    result = short_flat_sim.putt(0.5, 90.0)
+    assert result.stop_reason is StopReason.AT_REST
+    assert result.miss_distance_m < 0  # short of the hole, 1 m away
+    assert np.linalg.norm(np.diff(result.ball_positions_m[-20:], axis=0), axis=1).max() < 1e-4
+    assert result.final_position_m[2] == pytest.approx(BALL_RADIUS_M, abs=1e-3)
+
+
+def test_holed_putt_is_detected(short_flat_sim):
+    result = short_flat_sim.putt(1.1, 90.0)
+    assert result.stop_reason is StopReason.HOLED
+    assert result.holed and result.miss_distance_m == 0.0
+    assert np.hypot(*(result.final_position_m[:2] - short_flat_sim.green.hole_m)) < 0.054
+
+
+def test_ball_past_the_rectangle_is_off_green(short_flat_sim):
+    result = short_flat_sim.putt(4.0, 88.0)
+    assert result.stop_reason is StopReason.OFF_GREEN
+    assert result.final_position_m[1] > short_flat_sim.green.size_m[1] - 0.1
+
+
+def test_off_green_follows_a_curved_outline():
+    green = load_green(resolve_green("two_hills_curved"))
+    target = np.array([4.6, 3.5])
+    assert not green.contains(target) and 0 < target[0] < green.size_m[0]  # inside the rectangle only
+    sim = PuttSimulator(green)
+    result = sim.release((2.5, 3.5), (2.5, 0.0))
+    assert result.stop_reason is StopReason.OFF_GREEN
+    assert result.final_position_m[0] < green.size_m[0]
+    assert not green.contains(result.final_position_m[:2])
+
+
+def test_time_limit_stops_a_rolling_ball():
+    sim = PuttSimulator(flat_green(), time_limit_s=0.5)
+    assert sim.putt(1.0, 90.0).stop_reason is StopReason.TIMEOUT
+
+
+def test_trajectory_is_sampled_at_100_hz(short_flat_sim):
+    result = short_flat_sim.putt(0.8, 90.0)
+    assert np.diff(result.times_s).max() <= 0.0101
+    assert result.ball_positions_m.shape == (len(result.times_s), 3)
+    assert result.arm_quats_wxyz.shape == (len(result.times_s), 2, 4)
+
+
+def test_miss_geometry():
+    # Hole 4 m straight up the green; ball stopped 0.5 m short and 0.3 m to the right.
+    distance, bearing = miss_of((0.0, 0.0), (0.0, 4.0), (0.3, 3.5))
+    assert distance == pytest.approx(-0.5)
+    assert bearing == pytest.approx(-np.degrees(np.arctan2(0.3, 3.5)))
+    distance, bearing = miss_of((0.0, 0.0), (0.0, 4.0), (-0.3, 4.5))
+    assert distance == pytest.approx(0.5) and bearing > 0  # long and left
+
+
+@pytest.mark.parametrize("swing, direction, field", [
+    (float("nan"), 90.0, "swing_radps"),
+    (1.0, float("inf"), "direction_deg"),
+    (9.0, 90.0, "swing_radps"),
+    (0.0, 90.0, "swing_radps"),
+    (1.0, 200.0, "direction_deg"),
+])
+def test_bad_commands_are_rejected(short_flat_sim, swing, direction, field):
+    with pytest.raises(CommandError, match=field):
+        short_flat_sim.putt(swing, direction)
+
+
+def test_divergence_raises_instead_of_returning_nan():
+    sim = PuttSimulator(flat_green())
+    sim.model.opt.gravity[:] = [0.0, 0.0, -1e9]
+    with pytest.raises(SimulationError, match="diverged"):
+        sim.putt(1.0, 90.0)
+
+
+def test_ball_falling_through_the_green_raises():
+    sim = PuttSimulator(flat_green())
+    sim.model.opt.timestep = 0.2
+    with pytest.raises(SimulationError):
+        sim.release((2.5, 1.5), (0.0, 1.0))
