@@ -33,6 +33,13 @@ class SceneSettings:
     """Numerical settings of the scene (DESIGN.md, "Green settings that worked")."""
 
     cell_m: float = 0.01
+    # The stroke is integrated with the template's implicitfast (a stiff strike contact and a
+    # velocity servo need implicit damping); the roll after separation with this integrator.
+    roll_integrator: str = "RK4"
+    # A second, invisible copy of the heightfield turned 90 degrees, so that its triangle
+    # diagonals run the other way: the sideways pushes from prism edges of the two copies
+    # cancel, and straight rolls stay straight (docs/RESULTS.md, "Straight rolls").
+    crossed_hfield: bool = True
     cup_depth_m: float = CUP_DEPTH_M + 0.01
     # Vertices within this radius drop to the cup's floor. The triangles from the last
     # dropped vertex to the first kept one slope over one cell, so carving a little inside
@@ -107,9 +114,22 @@ class Scene:
     strike_pair: int
     head_geom: int
     ball_geom: int
+    stroke_integrator: int
+    roll_integrator: int
 
     def ball_rest_height(self, xy) -> float:
         return float(self.green.height_at(np.asarray(xy, float))) + BALL_RADIUS_M
+
+
+def _add_crossed_twin(spec: mujoco.MjSpec, green_geom, normalised: np.ndarray) -> None:
+    """Add the same surface as a heightfield turned +90 deg about z: twin[r, c] = heights[c, ncol-1-r]."""
+    size = spec.hfield("green").size
+    spec.add_hfield(name="green_crossed", nrow=normalised.shape[1], ncol=normalised.shape[0],
+                    size=[size[1], size[0], size[2], size[3]], userdata=normalised.T[::-1, :].ravel().tolist())
+    spec.worldbody.add_geom(
+        name="green_crossed", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="green_crossed",
+        pos=green_geom.pos, quat=[np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)], rgba=[0, 0, 0, 0],
+        condim=green_geom.condim, friction=green_geom.friction, solref=green_geom.solref)
 
 
 def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
@@ -125,12 +145,15 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
     hfield = spec.hfield("green")
     hfield.nrow, hfield.ncol = heights.shape
     hfield.size = [(x_m[-1] - x_m[0]) / 2, (y_m[-1] - y_m[0]) / 2, span_m, HFIELD_BASE_M]
-    hfield.userdata = ((heights - low_m) / span_m).ravel().tolist()
+    normalised = (heights - low_m) / span_m
+    hfield.userdata = normalised.ravel().tolist()
     green_geom = spec.geom("green")
     green_geom.pos = [(x_m[0] + x_m[-1]) / 2, (y_m[0] + y_m[-1]) / 2, low_m]
+    if settings.crossed_hfield:
+        _add_crossed_twin(spec, green_geom, normalised)
 
     mu_roll = rolling_friction_for_stimp(green.stimp_ft)
-    for name in ("green", "ball"):
+    for name in ("ball", *(g.name for g in spec.geoms if g.type == mujoco.mjtGeom.mjGEOM_HFIELD)):
         friction = spec.geom(name).friction
         spec.geom(name).friction = [friction[0], friction[1], mu_roll]
 
@@ -161,4 +184,6 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
         strike_pair=0,
         head_geom=model.geom("head").id,
         ball_geom=model.geom("ball").id,
+        stroke_integrator=int(model.opt.integrator),
+        roll_integrator=int(getattr(mujoco.mjtIntegrator, f"mjINT_{settings.roll_integrator.upper()}")),
     )

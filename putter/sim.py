@@ -143,6 +143,7 @@ class PuttSimulator:
     def _reset(self, swing_radps: float, direction_deg: float) -> None:
         m, d, s = self.model, self.data, self.scene
         mujoco.mj_resetData(m, d)
+        m.opt.integrator = s.stroke_integrator
         d.qpos[s.ball_qpos] = [*s.ball_start_m, 1.0, 0.0, 0.0, 0.0]
         yaw_rad = math.radians(direction_deg)
         d.qpos[s.yaw_qpos] = yaw_rad  # the direction servo has settled before the stroke
@@ -218,6 +219,7 @@ class PuttSimulator:
         """Step until the ball rests, drops, leaves the green, or time runs out."""
         m, d, s = self.model, self.data, self.scene
         launch = d.qvel[s.ball_qvel][:2].copy() if launch is None else np.asarray(launch, float)
+        m.opt.integrator = s.roll_integrator
         rest_samples = int(round(self.rest_duration_s / (SAMPLE_STEPS * m.opt.timestep)))
         still = 0
         while True:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 
+import mujoco
 import numpy as np
 
 from putter.greens import load_green, resolve_green
@@ -27,7 +28,8 @@ RELEASE_M = (2.5, 0.5)
 def stimp_reading_ft(sim: PuttSimulator, rolling_friction: float | None = None) -> float:
     """Feet rolled by a ball released at 1.83 m/s straight up the flat green."""
     if rolling_friction is not None:
-        sim.model.geom_friction[[sim.scene.ball_geom, 0], 2] = rolling_friction
+        surfaces = np.flatnonzero(sim.model.geom_type == mujoco.mjtGeom.mjGEOM_HFIELD)
+        sim.model.geom_friction[[sim.scene.ball_geom, *surfaces], 2] = rolling_friction
     result = sim.release(RELEASE_M, (0.0, STIMP_LAUNCH_SPEED_MPS))
     return float(np.hypot(*(result.final_position_m[:2] - RELEASE_M))) / FOOT_M
 
