@@ -16,9 +16,10 @@ class UsageError(ValueError):
 
 def _user_errors() -> tuple[type[BaseException], ...]:
     from putter.greens import GreenError
+    from putter.recording import RecordingError
     from putter.sim import CommandError
 
-    return (UsageError, GreenError, CommandError)
+    return (UsageError, GreenError, CommandError, RecordingError)
 
 
 def _cmd_greens_list(args) -> None:
@@ -51,13 +52,31 @@ def _cmd_greens_make(args) -> None:
 def _cmd_putt(args) -> None:
     from putter.greens import load_green, resolve_green
     from putter.observations import STATE_NAMES, observe
+    from putter.recording import open_recorder
     from putter.sim import PuttSimulator
 
     green = load_green(resolve_green(args.green))
-    result = PuttSimulator(green).putt(args.velocity, args.direction)
+    sim = PuttSimulator(green)
+    sim.check_command(args.velocity, args.direction)
+    recorder = open_recorder(args, application_id="putter_putt")  # bad flags fail here, before the putt
+    result = sim.putt(args.velocity, args.direction)
     summary = {"green": green.name, **result.summary(),
                "states": dict(zip(STATE_NAMES, [round(float(s), 6) for s in observe(green)]))}
     print(json.dumps(summary, indent=2 if args.pretty else None))
+    if recorder is not None:
+        from putter.rewards import part_rewards
+
+        length_m = ((green.hole_m[0] - green.start_m[0]) ** 2 + (green.hole_m[1] - green.start_m[1]) ** 2) ** 0.5
+        rewards = part_rewards(result.stop_reason.value, result.miss_distance_m, result.miss_bearing_deg, length_m)
+        with recorder:
+            recorder.log_green(green, sim.scene)
+            recorder.log_putt(0, result, rewards=rewards)
+
+
+def _cmd_replay(args) -> None:
+    from putter.replay import replay
+
+    replay(args.path, summary=args.summary)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -80,7 +99,16 @@ def build_parser() -> argparse.ArgumentParser:
     putt.add_argument("--direction", type=float, required=True,
                       help="direction command, degrees (0 = +x, 90 = straight up the green)")
     putt.add_argument("--pretty", action="store_true", help="indent the JSON")
+    from putter.recording import add_recording_arguments
+
+    add_recording_arguments(putt)
     putt.set_defaults(func=_cmd_putt)
+
+    replay = sub.add_parser("replay", help="open a Rerun recording (.rrd) in the viewer, or summarise it")
+    replay.add_argument("path", metavar="PATH.rrd")
+    replay.add_argument("--summary", action="store_true",
+                        help="print what the file holds (greens, putts, outcomes) instead of opening the viewer")
+    replay.set_defaults(func=_cmd_replay)
     return parser
 
 

@@ -19,7 +19,8 @@ from putter.scene import BACKSWING_RAD, Scene, SceneSettings, build_scene
 
 SAMPLE_STEPS = 10  # one trajectory sample (and stop check) per 10 ms of simulated time
 STRIKE_ZONE_RAD = 0.02  # within this swing angle of the ball, step one by one to catch the separation
-RAISED_ARM_RAD = -1.0  # swing angle that parks the head clear of a released ball
+RAISED_ARM_RAD = -1.0
+MIN_SWING_RADPS = 0.1  # slower swings barely reach the ball; the velocity motor's range starts here  # swing angle that parks the head clear of a released ball
 
 
 class StopReason(str, enum.Enum):
@@ -120,8 +121,8 @@ class PuttSimulator:
         self._on_green = OnGreenMask(green, settings.cell_m)
         self._arm_bodies = [self.model.body("yaw_base").id, self.model.body("arm").id]
         self._head_ball = {self.scene.head_geom, self.scene.ball_geom}
-        lo, hi = self.model.actuator_ctrlrange[self.scene.swing_actuator]
-        self.swing_limits_radps = (float(lo), float(hi))
+        hi = self.model.actuator_ctrlrange[self.scene.swing_actuator][1]
+        self.swing_limits_radps = (MIN_SWING_RADPS, float(hi))
         lo, hi = np.degrees(self.model.actuator_ctrlrange[self.scene.direction_actuator])
         self.direction_limits_deg = (float(lo), float(hi))
 
@@ -136,8 +137,6 @@ class PuttSimulator:
                 raise CommandError(f"{name}: {value} is not a finite number")
             if not lo <= value <= hi:
                 raise CommandError(f"{name}: {value} {unit} is outside the actuator range [{lo:g}, {hi:g}]")
-        if swing_radps <= 0:
-            raise CommandError(f"swing_radps: {swing_radps} rad/s must be positive to strike the ball")
 
     # -- simulation ---------------------------------------------------------------
     def _reset(self, swing_radps: float, direction_deg: float) -> None:

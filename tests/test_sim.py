@@ -80,7 +80,7 @@ def test_miss_geometry():
     (float("nan"), 90.0, "swing_radps"),
     (1.0, float("inf"), "direction_deg"),
     (9.0, 90.0, "swing_radps"),
-    (0.0, 90.0, "swing_radps"),
+    (0.05, 90.0, "swing_radps"),
     (1.0, 200.0, "direction_deg"),
 ])
 def test_bad_commands_are_rejected(short_flat_sim, swing, direction, field):

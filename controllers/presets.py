@@ -1,0 +1,192 @@
+"""Agent presets: TOML files that name every hyper-parameter of the putting agent.
+
+A preset is a bundled name (`controllers/presets/NAME.toml`) or a path. Unknown keys,
+missing keys and wrong types are errors that name the file and the field.
+
+    name = "thesis_2x2_3words"
+    description = "..."
+    [fql]        learning_rate, discount, epsilon, epsilon_decay, trace_decay
+    [reward]     dead_zone, saturation, bearing_scale_deg         (putter.rewards.RewardShape)
+    [strength]   singletons, singleton_mode, correction_gain, max_correction
+    [direction]  the same
+    [*.anfis]    (absent: the decision is the command) words, learning_rate, forgetting, s0, mode, input_range, prior_slope, prior_intercept
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from pathlib import Path
+
+PRESETS_DIR = Path(__file__).resolve().parent / "presets"
+PARTS = ("strength", "direction")
+SINGLETON_MODES = ("absolute", "relative")
+ANFIS_MODES = ("hybrid", "gd", "lse_then_gd", "lse")
+
+
+class PresetError(ValueError):
+    """A bad preset; message: "<path>: <field>: <problem>"."""
+
+
+@dataclasses.dataclass(frozen=True)
+class FQLConfig:
+    learning_rate: float
+    discount: float
+    epsilon: float
+    epsilon_decay: float
+    trace_decay: float
+
+
+@dataclasses.dataclass(frozen=True)
+class RewardConfig:
+    dead_zone: float
+    saturation: float
+    bearing_scale_deg: float
+
+
+@dataclasses.dataclass(frozen=True)
+class ANFISConfig:
+    words: int
+    learning_rate: float
+    forgetting: float
+    s0: float
+    mode: str
+    input_range: tuple[float, float]
+    prior_slope: float
+    prior_intercept: float
+
+
+@dataclasses.dataclass(frozen=True)
+class PartConfig:
+    """One decomposed part. `singleton_mode` "relative": each rule's singletons are offsets around
+    its own word centre (strength: multipliers of the distance word in metres; direction: degrees
+    added to the direction word). "absolute": the singletons are the decision values themselves.
+    `correction_gain` and `max_correction` shape the desired command estimated from a miss
+    (controllers.putting_agent.desired_commands): strength as a factor of at most
+    1 + max_correction either way, direction as at most max_correction degrees."""
+
+    singletons: tuple[float, ...]
+    singleton_mode: str
+    correction_gain: float
+    max_correction: float
+    anfis: ANFISConfig | None
+
+
+@dataclasses.dataclass(frozen=True)
+class Preset:
+    name: str
+    description: str
+    fql: FQLConfig
+    reward: RewardConfig
+    strength: PartConfig
+    direction: PartConfig
+    source: str = ""
+
+    def to_dict(self) -> dict:
+        """The resolved preset, JSON/TOML-ready."""
+        return dataclasses.asdict(self)
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _take(table: dict, cls, where: str, prefix: str, converters: dict | None = None):
+    """Build dataclass `cls` from `table`, checking for unknown, missing and mistyped fields."""
+    converters = converters or {}
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(table) - set(fields))
+    if unknown:
+        raise PresetError(f"{where}: {prefix}{unknown[0]}: unknown key (expected one of {', '.join(fields)})")
+    values = {}
+    for name, field in fields.items():
+        if name not in table:
+            if field.default is not dataclasses.MISSING:
+                continue
+            raise PresetError(f"{where}: {prefix}{name}: missing")
+        value = table[name]
+        if name in converters:
+            values[name] = converters[name](value, f"{prefix}{name}")
+        elif field.type == "float" and _number(value):
+            values[name] = float(value)
+        elif field.type == "int" and isinstance(value, int) and not isinstance(value, bool):
+            values[name] = value
+        elif field.type == "str" and isinstance(value, str):
+            values[name] = value
+        else:
+            raise PresetError(f"{where}: {prefix}{name}: expected {field.type}, got {type(value).__name__} {value!r}")
+    return cls(**values)
+
+
+def load_preset(name_or_path: str | Path) -> Preset:
+    """Load and validate a preset by bundled name or path."""
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = PRESETS_DIR / f"{name_or_path}.toml"
+    if not path.is_file():
+        bundled = ", ".join(sorted(p.stem for p in PRESETS_DIR.glob("*.toml")))
+        raise PresetError(f"{name_or_path}: preset: neither a bundled preset ({bundled}) nor an existing .toml file")
+    where = str(path)
+    try:
+        table = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise PresetError(f"{where}: toml: {error}") from None
+
+    def numbers(value, field, *, count=None):
+        if not isinstance(value, list) or not value or not all(_number(v) for v in value):
+            raise PresetError(f"{where}: {field}: expected a non-empty list of numbers, got {value!r}")
+        if count is not None and len(value) != count:
+            raise PresetError(f"{where}: {field}: expected {count} numbers, got {len(value)}")
+        return tuple(float(v) for v in value)
+
+    def choice(options):
+        def check(value, field):
+            if value not in options:
+                raise PresetError(f"{where}: {field}: expected one of {', '.join(options)}, got {value!r}")
+            return value
+        return check
+
+    def part(value, field):
+        if not isinstance(value, dict):
+            raise PresetError(f"{where}: {field}: expected a table")
+        anfis = value.get("anfis")
+        if anfis is not None and not isinstance(anfis, dict):
+            raise PresetError(f"{where}: {field}.anfis: expected a table")
+        body = {k: v for k, v in value.items() if k != "anfis"}
+        config = _take(body, _PartBody, where, f"{field}.",
+                       {"singletons": numbers, "singleton_mode": choice(SINGLETON_MODES)})
+        anfis_config = None if anfis is None else _take(
+            anfis, ANFISConfig, where, f"{field}.anfis.",
+            {"input_range": lambda v, f: numbers(v, f, count=2), "mode": choice(ANFIS_MODES)})
+        return PartConfig(anfis=anfis_config, **dataclasses.asdict(config))
+
+    def table_of(cls):
+        def build(value, field):
+            if not isinstance(value, dict):
+                raise PresetError(f"{where}: {field}: expected a table")
+            return _take(value, cls, where, f"{field}.")
+        return build
+
+    preset = _take(table, _PresetBody, where, "",
+                   {"fql": table_of(FQLConfig), "reward": table_of(RewardConfig), "strength": part,
+                    "direction": part})
+    return Preset(name=preset.name, description=preset.description, fql=preset.fql, reward=preset.reward,
+                  strength=preset.strength, direction=preset.direction, source=where)
+
+
+@dataclasses.dataclass(frozen=True)
+class _PartBody:
+    singletons: tuple
+    singleton_mode: str
+    correction_gain: float
+    max_correction: float
+
+
+@dataclasses.dataclass(frozen=True)
+class _PresetBody:
+    name: str
+    description: str
+    fql: object
+    reward: object
+    strength: object
+    direction: object

@@ -1,0 +1,156 @@
+"""Headless training with the thesis's protocol (THESIS.md §1): every putt from the start, an
+episode ends at a hole-in-one, at most `episodes` episodes of at most `max_putts` putts."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from controllers.presets import Preset
+from controllers.putting_agent import PuttingAgent
+from putter.env import PuttingEnv
+from putter.rewards import RewardShape
+from putter.sim import PuttSimulator
+
+
+@dataclasses.dataclass
+class TrainingResult:
+    """Putts per episode and where the first hole-in-one came."""
+
+    putts_per_episode: list[int]
+    holed_per_episode: list[bool]
+
+    @property
+    def first_episode_putts(self) -> int:
+        return self.putts_per_episode[0]
+
+    @property
+    def total_putts(self) -> int:
+        return sum(self.putts_per_episode)
+
+    @property
+    def holed_in_episode(self) -> int | None:
+        """1-based episode of the first hole-in-one, or None."""
+        return next((i + 1 for i, holed in enumerate(self.holed_per_episode) if holed), None)
+
+    @property
+    def putts_before_first_hole(self) -> int | None:
+        episode = self.holed_in_episode
+        return None if episode is None else sum(self.putts_per_episode[:episode])
+
+    def summary(self) -> dict:
+        return {"putts_per_episode": self.putts_per_episode, "holed_per_episode": self.holed_per_episode,
+                "first_episode_putts": self.first_episode_putts, "total_putts": self.total_putts,
+                "holed_in_episode": self.holed_in_episode, "putts_before_first_hole": self.putts_before_first_hole}
+
+
+def make_agent(preset: Preset, simulator: PuttSimulator, seed: int) -> PuttingAgent:
+    return PuttingAgent(preset, np.random.default_rng(seed),
+                        command_limits={"strength": simulator.swing_limits_radps,
+                                        "direction": simulator.direction_limits_deg})
+
+
+def make_env(green, preset: Preset, *, max_putts: int, simulator: PuttSimulator | None = None) -> PuttingEnv:
+    shape = RewardShape(**dataclasses.asdict(preset.reward))
+    return PuttingEnv(green, reward_shape=shape, max_putts=max_putts, simulator=simulator)
+
+
+def putt_record(episode: int, putt: int, putt_in_episode: int, result, rewards, decisions, desired) -> dict:
+    """One line of the per-putt log."""
+    return {"episode": episode, "putt": putt, "putt_in_episode": putt_in_episode,
+            "command": {"swing_radps": result.swing_radps, "direction_deg": result.direction_deg},
+            "outcome": result.summary(), "rewards": rewards,
+            "decisions": {name: {"decision": d.decision, "global_q": d.global_q, "command": d.command,
+                                 "desired_command": desired[name]} for name, d in decisions.items()}}
+
+
+def run_training(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_log=None, recorder=None,
+                 progress: bool = False) -> TrainingResult:
+    """Train `agent` on `env` for up to `episodes` episodes; `putt_log(record, result)` gets every putt."""
+    bar = _progress_bar(episodes * env.max_putts, enabled=progress)
+    putts_per_episode, holed_per_episode = [], []
+    putt_index = 0
+    for episode in range(1, episodes + 1):
+        timestep = env.reset()
+        states = timestep.observation["states"]
+        putts = 0
+        while not timestep.last():
+            decisions = agent.act(states)
+            timestep = env.step([decisions["strength"].command, decisions["direction"].command])
+            result = env.last_result
+            putts += 1
+            desired = agent.learn(states, rewards=timestep.reward, stop_reason=result.stop_reason.value,
+                                  putt_length_m=env.putt_length_m,
+                                  rolled_along_m=env.putt_length_m + result.miss_distance_m,
+                                  miss_bearing_deg=result.miss_bearing_deg)
+            if putt_log is not None:
+                putt_log(putt_record(episode, putt_index, putts, result, timestep.reward, decisions, desired), result)
+            if recorder is not None:
+                recorder.log_putt(putt_index, result, rewards=timestep.reward, episode=episode,
+                                  holed_in_one=result.holed)
+                recorder.log_learning(
+                    putt_index, episode=episode, putts_in_episode=putts if result.holed else None,
+                    rewards=timestep.reward, decisions={k: d.decision for k, d in decisions.items()},
+                    global_q={k: d.global_q for k, d in decisions.items()},
+                    commands={k: d.command for k, d in decisions.items()}, desired_commands=desired,
+                    truth_values={k: d.truth_values for k, d in decisions.items()})
+            putt_index += 1
+            bar.update(1)
+        putts_per_episode.append(putts)
+        holed_per_episode.append(bool(env.last_result.holed))
+        if recorder is not None:
+            recorder.log_episode_end(putt_index, episode=episode, putts=putts)
+        agent.end_episode()
+        bar.total -= env.max_putts - putts
+    bar.close()
+    return TrainingResult(putts_per_episode, holed_per_episode)
+
+
+def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_putts: int, out: Path,
+                       load: Path | None = None, save: Path | None = None, recorder=None,
+                       progress: bool | None = None) -> TrainingResult:
+    """`putter train`: resolved config, per-putt JSON lines and a summary, written into `out` as it goes."""
+    out.mkdir(parents=True, exist_ok=True)
+    simulator = PuttSimulator(green)
+    env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
+    agent = make_agent(preset, simulator, seed)
+    if load is not None:
+        agent.load(load)
+    config = {"green": str(green.source) if green.source else green.name, "seed": seed, "episodes": episodes,
+              "max_putts": max_putts, "load": str(load) if load else None, "save": str(save) if save else None,
+              "preset": preset.to_dict(), "states": env.states.tolist()}
+    (out / "config.json").write_text(json.dumps(config, indent=2) + "\n")
+    if recorder is not None:
+        recorder.log_green(green, simulator.scene)
+    with open(out / "putts.jsonl", "w") as log:
+        def write(record, _result):
+            log.write(json.dumps(record) + "\n")
+            log.flush()
+        result = run_training(env, agent, episodes=episodes, putt_log=write, recorder=recorder,
+                              progress=sys.stderr.isatty() if progress is None else progress)
+    (out / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
+    if save is not None:
+        agent.save(save)
+    return result
+
+
+class _NoBar:
+    total = 0
+
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress_bar(total: int, *, enabled: bool):
+    if not enabled:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="putt", leave=False)
