@@ -111,6 +111,8 @@ SERVER_MEMORY_LIMIT = "1GiB"
 
 ARM_BODIES = ("yaw_base", "arm")  # the order of PuttResult.arm_positions_m / arm_quats_wxyz
 PUTT_GAP_S = 0.5  # sim_time between two recorded putts
+MAX_PENDING_PUTTS = 10  # per-sample poses are sent in batches of up to this many putts...
+MAX_PENDING_S = 1.0  # ...or this many seconds of wall time (see Recorder.flush)
 DISPLAY_CELL_M = 0.05  # the green mesh's cell (the physics grid is 1 cm)
 CONTOUR_BAND_M = 0.01  # the mesh is shaded in bands of this height
 GREEN_LAYOUT_GAP_M = 1.0
@@ -207,8 +209,8 @@ def parse_serve_address(value: str) -> tuple[str, int]:
         port = int(port_text)
     except ValueError:
         raise RecordingError(f"--rerun-serve: {value}: expected [HOST:]PORT, e.g. 9876 or 127.0.0.1:9876") from None
-    if not 0 <= port <= 65535:
-        raise RecordingError(f"--rerun-serve: {value}: port {port} is outside 0..65535")
+    if not 1 <= port <= 65535:
+        raise RecordingError(f"--rerun-serve: {value}: port {port} is outside 1..65535")
     return host, port
 
 
@@ -226,7 +228,9 @@ def parse_connect_url(url: str) -> tuple[str, int]:
     if parsed.scheme not in ("rerun", "rerun+http", "rerun+https") or parsed.path != "/proxy":
         raise RecordingError(f"--rerun-connect: {url}: expected rerun+http://HOST:PORT/proxy")
     try:
-        port = parsed.port or (443 if parsed.scheme == "rerun+https" else DEFAULT_SERVE_PORT)
+        port = parsed.port
+        if port is None:
+            port = 443 if parsed.scheme == "rerun+https" else DEFAULT_SERVE_PORT
     except ValueError:
         raise RecordingError(f"--rerun-connect: {url}: bad port") from None
     return parsed.hostname or "127.0.0.1", port
@@ -304,6 +308,9 @@ class Recorder:
         self._learning = False
         self.putts_seen = 0
         self.putts_recorded = 0
+        self._pending: dict[str, list] = {}
+        self._pending_putts = 0
+        self._pending_since_s = time.monotonic()
         self.closed = False
         stream.set_log_time_enabled(False)
         stream.set_log_tick_enabled(False)
@@ -370,6 +377,7 @@ class Recorder:
         if self.closed:
             return
         self.closed = True
+        self.flush()
         self._send_properties(None)
         self.stream.flush(timeout_sec=30.0)
         if linger and self._keep_serving_uri is not None:
@@ -514,20 +522,13 @@ class Recorder:
         self._clock_s = t_end + PUTT_GAP_S
         n = len(times)
 
-        def indexes(mask=None):
-            t = times if mask is None else times[mask]
-            return [rr.TimeColumn("sim_time", duration=t), rr.TimeColumn("putt", sequence=np.full(len(t), putt_index))]
-
         ball = np.asarray(result.ball_positions_m, np.float32)
-        stream.send_columns(f"{root}/ball", indexes=indexes(),
-                            columns=rr.Transform3D.columns(translation=ball,
-                                                           quaternion=_xyzw(result.ball_quats_wxyz)))
+        self._queue_poses(f"{root}/ball", times, putt_index, ball, result.ball_quats_wxyz)
         for k, body in enumerate(ARM_BODIES):
             pos, quat = result.arm_positions_m[:, k], result.arm_quats_wxyz[:, k]
             moved = np.ones(n, bool)
             moved[1:] = (pos[1:] != pos[:-1]).any(axis=1) | (quat[1:] != quat[:-1]).any(axis=1)
-            stream.send_columns(f"{root}/arm/{body}", indexes=indexes(moved),
-                                columns=rr.Transform3D.columns(translation=pos[moved], quaternion=_xyzw(quat[moved])))
+            self._queue_poses(f"{root}/arm/{body}", times[moved], putt_index, pos[moved], quat[moved])
 
         outcome = outcome_of(result)
         class_id = OUTCOMES[outcome][0]
@@ -553,7 +554,30 @@ class Recorder:
                                                      holed_in_one=holed_in_one),
                                            level="WARN" if outcome == "off_green" else "INFO"))
         stream.reset_time()
+        self._pending_putts += 1
+        if (self._pending_putts >= MAX_PENDING_PUTTS
+                or time.monotonic() - self._pending_since_s >= MAX_PENDING_S):
+            self.flush()
         return True
+
+    def _queue_poses(self, path: str, times: np.ndarray, putt_index: int, translations, quats_wxyz) -> None:
+        if not self._pending:
+            self._pending_since_s = time.monotonic()
+        self._pending.setdefault(path, []).append((times, np.full(len(times), putt_index, np.int64),
+                                                   np.asarray(translations, np.float32), _xyzw(quats_wxyz)))
+
+    def flush(self) -> None:
+        """Send the queued per-sample poses: one `send_columns` per entity for all queued putts. Putts
+        queue up to MAX_PENDING_PUTTS putts or MAX_PENDING_S seconds, so that a long run makes few
+        large chunks rather than many small ones (the file's footer keeps an index entry per chunk
+        in memory until the file is closed)."""
+        rr = self._rr
+        pending, self._pending, self._pending_putts = self._pending, {}, 0
+        for path, items in pending.items():
+            times, putts, translations, quats = (np.concatenate(column) for column in zip(*items))
+            self.stream.send_columns(
+                path, indexes=[rr.TimeColumn("sim_time", duration=times), rr.TimeColumn("putt", sequence=putts)],
+                columns=rr.Transform3D.columns(translation=translations, quaternion=quats))
 
     # -- learning -------------------------------------------------------------------
     def log_learning(self, putt_index: int, *, episode: int, putts_in_episode: int | None,
@@ -598,6 +622,7 @@ class Recorder:
         stream.log("log/episodes", rr.TextLog(f"episode {episode} ended at putt {putt_index} after {putts} putts",
                                               level="INFO"))
         stream.reset_time()
+        self.flush()
 
     # -- helpers --------------------------------------------------------------------
     def _scalar(self, path: str, value, *, name: str | None = None, color=None, points: bool = False) -> None:
@@ -761,8 +786,10 @@ def build_blueprint(rrb, *, learning: bool, green=None):
 def read_component(path: str | os.PathLike, entity: str, component: str, *, index: str | None = "putt"):
     """(index values, component values) of every row of `entity`'s `component` in an .rrd file, in
     the order they were logged: e.g. read_component(f, "world/flat/ball", "Transform3D:translation",
-    index="sim_time"). Static rows have index None. Uses rerun.chunk.RrdReader (rerun-sdk 0.41);
-    chunks come in storage order, so rows are sorted by their RowId (a time-ordered TUID)."""
+    index="sim_time"). Static rows have index None; a duration index comes as float seconds. Uses
+    rerun.chunk.RrdReader (rerun-sdk 0.41); chunks come in storage order, so rows are sorted by their
+    RowId (a time-ordered TUID)."""
+    import pyarrow as pa
     from rerun.chunk import RrdReader
 
     entity = "/" + entity.strip("/")
@@ -774,7 +801,14 @@ def read_component(path: str | os.PathLike, entity: str, component: str, *, inde
         if component not in batch.schema.names:
             continue
         column = batch.column(component).to_pylist()
-        idx = batch.column(index).to_pylist() if index and index in batch.schema.names else [None] * len(column)
+        if index and index in batch.schema.names:
+            idx_column = batch.column(index)
+            if pa.types.is_duration(idx_column.type):  # to float seconds (timedelta cannot hold ns)
+                idx = [None if v is None else v * 1e-9 for v in idx_column.cast(pa.int64()).to_pylist()]
+            else:
+                idx = idx_column.to_pylist()
+        else:
+            idx = [None] * len(column)
         rows += zip(batch.column("rerun.controls.RowId").to_pylist(), idx, column)
     rows.sort(key=lambda row: row[0])
     return [row[1] for row in rows], [row[2] for row in rows]

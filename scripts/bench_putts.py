@@ -1,17 +1,27 @@
 """Benchmark: putts per second on a fixed set of putts, beside the raw mj_step rate of the same model.
 
-    python scripts/bench_putts.py [--green single_hill] [--repeats 3]
+    python scripts/bench_putts.py [--green single_hill] [--repeats 3] [--no-recording]
+        [--rerun-keep PATH.rrd]
 
 The raw rate replays the same number of steps per putt with a bare
 `mujoco.mj_step(model, data, n)` call (no checks, no sampling); the ratio
 "raw / ours" is the overhead of the putt loop. Reports medians over repeats.
+
+Then the cost of recording (putter/recording.py): the same putts, each logged with
+`Recorder.log_putt` to an .rrd file, at full rate and with --rerun-every 10; the time includes
+the final flush to disk. The slowdown is (putts + recording) / putts; it also reports the
+file size per recorded putt and the one-off static green. `--rerun-keep` keeps the full-rate
+recording (a real recording of these putts, e.g. for scripts/screenshot_rerun.py).
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
 import statistics
+import tempfile
 import time
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -39,6 +49,22 @@ def time_putts(sim: PuttSimulator, putts) -> tuple[float, list[int]]:
     return time.perf_counter() - start, steps
 
 
+def time_recorded(sim: PuttSimulator, putts, path: Path, every: int) -> tuple[float, float, int, int]:
+    """(seconds for the putts + logging + flush, static green bytes, total bytes, putts recorded)."""
+    from putter.recording import Recorder
+
+    recorder = Recorder.open(rrd=path, every=every, application_id="putter_bench")
+    recorder.log_green(sim.green, sim.scene)
+    recorder.stream.flush()
+    static_bytes = path.stat().st_size
+    start = time.perf_counter()
+    for index, (swing, direction) in enumerate(putts):
+        recorder.log_putt(index, sim.putt(swing, direction))
+    recorder.close()
+    seconds = time.perf_counter() - start
+    return seconds, static_bytes, path.stat().st_size, recorder.putts_recorded
+
+
 def time_raw(sim: PuttSimulator, steps: list[int]) -> float:
     data = mujoco.MjData(sim.model)
     start = time.perf_counter()
@@ -53,6 +79,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--green", default="single_hill")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--no-recording", action="store_true", help="skip the recording slowdown")
+    parser.add_argument("--rerun-keep", metavar="PATH.rrd", default=None, help="keep the full-rate recording here")
     args = parser.parse_args()
     sim = PuttSimulator(load_green(resolve_green(args.green)))
     putts = fixed_putts(sim)
@@ -69,6 +97,37 @@ def main() -> None:
     print(f"raw mj_step: {len(putts) / raw_s:7.1f} putts/s  {raw_s / len(putts) * 1e3:6.2f} ms/putt  "
           f"{total_steps / raw_s / 1e3:6.1f} k steps/s")
     print(f"overhead ratio (putt loop / raw): {ours_s / raw_s:.3f}  (median of {args.repeats})")
+    if not args.no_recording:
+        bench_recording(sim, putts, args)
+
+
+def bench_recording(sim: PuttSimulator, putts, args) -> None:
+    # alternate plain and recorded runs so that drift in the machine's speed hits both alike
+    modes = (1, 10)
+    plain, recorded = [], {every: [] for every in modes}
+    sizes = {}
+    with tempfile.TemporaryDirectory(prefix="bench_putts_") as tmp:
+        for repeat in range(args.repeats):
+            plain.append(time_putts(sim, putts)[0])
+            for every in modes:
+                path = Path(tmp) / f"every{every}_{repeat}.rrd"
+                seconds, static_b, total_b, n_recorded = time_recorded(sim, putts, path, every)
+                recorded[every].append(seconds)
+                sizes[every] = (static_b, total_b, n_recorded)
+                if every == 1 and args.rerun_keep and repeat == args.repeats - 1:
+                    shutil.copyfile(path, args.rerun_keep)
+    plain_s = statistics.median(plain)
+    print(f"recording (median of {args.repeats}; time includes the flush to disk):")
+    print(f"  off         : {plain_s / len(putts) * 1e3:6.2f} ms/putt")
+    for every in modes:
+        seconds = statistics.median(recorded[every])
+        static_b, total_b, n_recorded = sizes[every]
+        per_putt = (total_b - static_b) / max(n_recorded, 1)
+        print(f"  every {every:<6d}: {seconds / len(putts) * 1e3:6.2f} ms/putt  slowdown {seconds / plain_s:5.3f}x  "
+              f"{n_recorded:3d} of {len(putts)} putts recorded, {per_putt / 1e3:6.1f} kB per recorded putt, "
+              f"file {total_b / 1e6:.2f} MB (static green {static_b / 1e6:.2f} MB)")
+    if args.rerun_keep:
+        print(f"  kept the full-rate recording: {args.rerun_keep}")
 
 
 if __name__ == "__main__":
