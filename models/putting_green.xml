@@ -25,21 +25,22 @@
 
   <worldbody>
     <light name="sun" pos="0 0 6" dir="0 0 -1" directional="true"/>
-    <!-- friction's third component (rolling) is set from the green's stimp -->
+    <!-- sliding friction 0.4 (golf ball on a green); the third, rolling, component is set from the stimp -->
     <geom name="green" type="hfield" hfield="green" condim="6"
-          friction="1 0.005 0.00165" rgba="0.25 0.55 0.25 1"/>
+          friction="0.4 0.005 0.00165" rgba="0.25 0.55 0.25 1"/>
 
     <body name="ball">
       <freejoint name="ball"/>
       <geom name="ball" type="sphere" size="0.021335" mass="0.04593" condim="6"
-            friction="1 0.005 0.00165" rgba="1 1 1 1"/>
+            friction="0.4 0.005 0.00165" rgba="1 1 1 1"/>
     </body>
 
     <!-- The putter arm. The yaw base stands on the vertical through the ball;
          at yaw 0 the aim is world +x. The swing hinge is 0.8 m above the ball
          centre; positive swing velocity moves the head forward (+aim). -->
     <body name="yaw_base">
-      <joint name="yaw" type="hinge" axis="0 0 1" range="-3.15 3.15" damping="1"/>
+      <!-- armature: the geared motor's rotor inertia, which also keeps the servo stable under RK4 -->
+      <joint name="yaw" type="hinge" axis="0 0 1" range="-3.15 3.15" damping="1" armature="0.5"/>
       <geom name="post" class="arm_visual" type="cylinder" size="0.02 0.05" mass="2"/>
       <body name="arm" gravcomp="1">
         <joint name="swing" type="hinge" axis="0 -1 0" range="-1.0 1.2"/>

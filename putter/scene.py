@@ -36,6 +36,7 @@ class SceneSettings:
     # The stroke is integrated with the template's implicitfast (a stiff strike contact and a
     # velocity servo need implicit damping); the roll after separation with this integrator.
     roll_integrator: str = "RK4"
+    strike_timestep_s: float = 1e-4
     # A second, invisible copy of the heightfield turned 90 degrees, so that its triangle
     # diagonals run the other way: the sideways pushes from prism edges of the two copies
     # cancel, and straight rolls stay straight (docs/RESULTS.md, "Straight rolls").
@@ -115,6 +116,8 @@ class Scene:
     head_geom: int
     ball_geom: int
     stroke_integrator: int
+    timestep_s: float
+    strike_timestep_s: float
     roll_integrator: int
 
     def ball_rest_height(self, xy) -> float:
@@ -185,5 +188,7 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
         head_geom=model.geom("head").id,
         ball_geom=model.geom("ball").id,
         stroke_integrator=int(model.opt.integrator),
+        timestep_s=float(model.opt.timestep),
+        strike_timestep_s=settings.strike_timestep_s,
         roll_integrator=int(getattr(mujoco.mjtIntegrator, f"mjINT_{settings.roll_integrator.upper()}")),
     )

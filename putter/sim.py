@@ -143,6 +143,7 @@ class PuttSimulator:
         m, d, s = self.model, self.data, self.scene
         mujoco.mj_resetData(m, d)
         m.opt.integrator = s.stroke_integrator
+        m.opt.timestep = s.timestep_s
         d.qpos[s.ball_qpos] = [*s.ball_start_m, 1.0, 0.0, 0.0, 0.0]
         yaw_rad = math.radians(direction_deg)
         d.qpos[s.yaw_qpos] = yaw_rad  # the direction servo has settled before the stroke
@@ -189,7 +190,10 @@ class PuttSimulator:
         return self._roll(samples, float("nan"), float("nan"), launch=(vx, vy))
 
     def _swing(self, samples: "_Samples") -> None:
-        """Step until the head has struck and left the ball, then brake the head to 0 rad/s."""
+        """Step until the head has struck and left the ball, then brake the head to 0 rad/s.
+
+        Near the ball the steps shrink to the scene's strike timestep: the stiff strike contact
+        lasts only a few milliseconds, and resolving it finely makes the launch repeatable."""
         m, d, s = self.model, self.data, self.scene
         # Far from the ball, step in chunks: the head cannot cover the gap left within one chunk.
         sample_s = SAMPLE_STEPS * m.opt.timestep
@@ -198,6 +202,7 @@ class PuttSimulator:
             mujoco.mj_step(m, d, SAMPLE_STEPS)
             self._check_health()
             samples.take()
+        m.opt.timestep = s.strike_timestep_s
         touched, last_sample_s = False, d.time
         while True:
             mujoco.mj_step(m, d)
@@ -211,6 +216,7 @@ class PuttSimulator:
                 last_sample_s = d.time
             if d.time > self.time_limit_s:
                 raise SimulationError(f"the head never struck the ball within {self.time_limit_s} s")
+        m.opt.timestep = s.timestep_s
         samples.take()  # the moment of separation
         d.ctrl[s.swing_actuator] = 0.0
 

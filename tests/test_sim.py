@@ -97,6 +97,6 @@ def test_divergence_raises_instead_of_returning_nan():
 
 def test_ball_falling_through_the_green_raises():
     sim = PuttSimulator(flat_green())
-    sim.model.opt.timestep = 0.2
+    sim.scene.timestep_s = 0.2  # far too coarse: the ball sinks through the surface
     with pytest.raises(SimulationError):
         sim.release((2.5, 1.5), (0.0, 1.0))

@@ -1,0 +1,173 @@
+"""The thesis's experiments (THESIS.md §6), one independent run per seed, spread over worker processes.
+
+Each run draws its own random green from its seed ("the putting green is built randomly"),
+trains a fresh agent with the thesis's protocol, and appends one row to `runs.csv` as soon
+as it finishes. Re-running the same command resumes: finished seeds are skipped.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import multiprocessing
+import statistics
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+
+from controllers.presets import load_preset
+from putter.green_maker import make_random_green
+from putter.greens import load_green, resolve_green
+from putter.sim import PuttSimulator
+from putter.training import make_agent, make_env, run_training
+
+RUN_COLUMNS = ("seed", "first_episode_putts", "total_putts", "holed_in_episode", "putts_before_first_hole",
+               "putts_per_episode", "putt_length_m", "stimp_ft", "hill_height", "seconds")
+
+
+@dataclasses.dataclass(frozen=True)
+class Experiment:
+    """One thesis result: which preset, the protocol, and the thesis's numbers to print beside ours."""
+
+    name: str
+    preset: str
+    title: str
+    episodes: int = 20
+    max_putts: int = 1000
+    thesis: dict = dataclasses.field(default_factory=dict)
+    pretrain_greens: int = 0  # transfer: random greens learned before the measured green
+    green: str | None = None  # a fixed measured green instead of a random one
+
+
+EXPERIMENTS = {
+    "table4": Experiment("table4", "thesis_fql30", "Table 4: ordinary FQL, 30 + 30 singletons", episodes=4,
+                         thesis={"best_putts_before_first_hole": [372, 2032, 2895], "first_hole_episode": [2, 4, 4]}),
+    "table5": Experiment("table5", "thesis_2x2_3words", "Table 5: FQL + ANFIS, 2 x 2 decisions, 3 words",
+                         thesis={"runs": 500, "min": 6, "max": 142, "mean": 27.11}),
+    "table6": Experiment("table6", "thesis_2x2_5words", "Table 6: FQL + ANFIS, 2 x 2 decisions, 5 words",
+                         thesis={"runs": 500, "min": 6, "max": 165, "mean": 26.56}),
+    "one_by_one": Experiment("one_by_one", "thesis_1x1", "Fig. 4.8: 1 x 1 decision (ANFIS alone adapts)"),
+    "transfer": Experiment("transfer", "thesis_2x2_3words", "Fig. 4.10: transfer to the curved two-hill green",
+                           pretrain_greens=2, green="two_hills_curved",
+                           thesis={"with_learned_data": 18, "without_best": 872}),
+}
+
+
+def random_green_for(seed: int, index: int = 0):
+    """The run's random green: drawn from (seed, index) alone."""
+    return make_random_green(np.random.default_rng([seed, index]), name=f"random_{seed}_{index}")
+
+
+def train_on(green, preset, agent_seed: int, *, episodes: int, max_putts: int, agent=None, putt_log=None):
+    simulator = PuttSimulator(green)
+    env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
+    agent = agent or make_agent(preset, simulator, agent_seed)
+    return run_training(env, agent, episodes=episodes, putt_log=putt_log), agent, env
+
+
+def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None, learned: bool = True,
+            episodes: int | None = None, max_putts: int | None = None) -> dict:
+    """One run; returns its runs.csv row."""
+    import time
+
+    start = time.perf_counter()
+    preset = load_preset(preset_name or experiment.preset)
+    episodes = episodes or experiment.episodes
+    max_putts = max_putts or experiment.max_putts
+    agent = None
+    if experiment.pretrain_greens and learned:
+        for index in range(1, experiment.pretrain_greens + 1):
+            _, agent, _ = train_on(random_green_for(seed, index), preset, seed, episodes=1, max_putts=max_putts,
+                                   agent=agent)
+    green = load_green(resolve_green(experiment.green)) if experiment.green else random_green_for(seed)
+    result, _, env = train_on(green, preset, seed, episodes=episodes, max_putts=max_putts, agent=agent)
+    return {"seed": seed, "first_episode_putts": result.first_episode_putts, "total_putts": result.total_putts,
+            "holed_in_episode": result.holed_in_episode or "", "putts_before_first_hole":
+                result.putts_before_first_hole or "", "putts_per_episode": ";".join(map(str, result.putts_per_episode)),
+            "putt_length_m": round(env.putt_length_m, 4), "stimp_ft": round(green.stimp_ft, 3),
+            "hill_height": round(float(env.states[2]), 4), "seconds": round(time.perf_counter() - start, 2)}
+
+
+def finished_seeds(csv_path: Path) -> set[int]:
+    if not csv_path.exists():
+        return set()
+    with open(csv_path, newline="") as f:
+        return {int(row["seed"]) for row in csv.DictReader(f) if row.get("seed", "").strip()}
+
+
+def read_runs(csv_path: Path) -> list[dict]:
+    with open(csv_path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path, first_seed: int = 0,
+                   on_row=None, **run_options) -> list[dict]:
+    """Run seeds first_seed .. first_seed+runs-1 that `out/runs.csv` lacks, appending rows as they finish."""
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path = out / "runs.csv"
+    todo = [s for s in range(first_seed, first_seed + runs) if s not in finished_seeds(csv_path)]
+    new_file = not csv_path.exists() or csv_path.stat().st_size == 0
+    with open(csv_path, "a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=RUN_COLUMNS)
+        if new_file:
+            writer.writeheader()
+            f.flush()
+
+        def keep(row):
+            writer.writerow(row)
+            f.flush()
+            if on_row is not None:
+                on_row(row)
+
+        if workers <= 1:
+            for seed in todo:
+                keep(run_one(experiment, seed, **run_options))
+        else:
+            context = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+                futures = [pool.submit(run_one, experiment, seed, **run_options) for seed in todo]
+                for future in as_completed(futures):
+                    keep(future.result())
+    rows = [r for r in read_runs(csv_path) if first_seed <= int(r["seed"]) < first_seed + runs]
+    return sorted(rows, key=lambda r: int(r["seed"]))
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Runs, min, max and mean putts in the first episode (the thesis's table shape)."""
+    first = [int(r["first_episode_putts"]) for r in rows]
+    holed = [int(r["putts_before_first_hole"]) for r in rows if r["putts_before_first_hole"]]
+    return {"runs": len(rows), "min": min(first), "max": max(first), "mean": round(statistics.fmean(first), 2),
+            "median": statistics.median(first), "holed_first_episode": sum(r["holed_in_episode"] == "1" for r in rows),
+            "never_holed": len(rows) - len(holed),
+            "best_putts_before_first_hole": sorted(holed)[:3]}
+
+
+def mean_putts_per_episode(rows: list[dict]) -> list[float]:
+    episodes = [list(map(int, r["putts_per_episode"].split(";"))) for r in rows]
+    return [round(statistics.fmean(e[i] for e in episodes), 3) for i in range(min(map(len, episodes)))]
+
+
+def format_table(experiment: Experiment, summary: dict) -> str:
+    """Our numbers beside the thesis's, in the thesis's table shape."""
+    lines = [experiment.title, f"{'':10s}{'runs':>6s}{'min':>6s}{'max':>6s}{'mean':>9s}"]
+    ours = f"{'ours':10s}{summary['runs']:6d}{summary['min']:6d}{summary['max']:6d}{summary['mean']:9.2f}"
+    lines.append(ours)
+    thesis = experiment.thesis
+    if {"runs", "min", "max", "mean"} <= set(thesis):
+        lines.append(f"{'thesis':10s}{thesis['runs']:6d}{thesis['min']:6d}{thesis['max']:6d}{thesis['mean']:9.2f}")
+    if "best_putts_before_first_hole" in thesis:
+        lines.append(f"putts before the first hole-in-one, best 3: ours {summary['best_putts_before_first_hole']}"
+                     f"  thesis {thesis['best_putts_before_first_hole']}")
+    lines.append(f"first episode holed in {summary['holed_first_episode']} of {summary['runs']} runs; "
+                 f"never holed in {summary['never_holed']}")
+    return "\n".join(lines)
+
+
+def write_summary(out: Path, experiment: Experiment, rows: list[dict], extra: dict | None = None) -> dict:
+    summary = {"experiment": experiment.name, "preset": experiment.preset, "title": experiment.title,
+               "ours": summarise(rows), "thesis": experiment.thesis,
+               "mean_putts_per_episode": mean_putts_per_episode(rows), **(extra or {})}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
