@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -15,11 +16,12 @@ class UsageError(ValueError):
 
 
 def _user_errors() -> tuple[type[BaseException], ...]:
+    from controllers.presets import PresetError
     from putter.greens import GreenError
     from putter.recording import RecordingError
     from putter.sim import CommandError
 
-    return (UsageError, GreenError, CommandError, RecordingError)
+    return (UsageError, GreenError, CommandError, RecordingError, PresetError)
 
 
 def _cmd_greens_list(args) -> None:
@@ -44,8 +46,13 @@ def _cmd_greens_make(args) -> None:
         raise UsageError(f"--out: {out}: the sidecar path must end in .toml")
     if not out.parent.is_dir():
         raise UsageError(f"--out: {out.parent}: no such directory")
+    if args.seed < 0:
+        raise UsageError(f"--seed: {args.seed} must be a non-negative integer")
     green = make_random_green(np.random.default_rng(args.seed), name=args.name or out.stem)
-    path = save_green(green, out, heightfield_format=args.format)
+    try:
+        path = save_green(green, out, heightfield_format=args.format)
+    except OSError as exc:
+        raise UsageError(f"--out: {exc.filename or out}: cannot write: {exc.strerror or exc}") from exc
     print(path)
 
 
@@ -71,6 +78,64 @@ def _cmd_putt(args) -> None:
         with recorder:
             recorder.log_green(green, sim.scene)
             recorder.log_putt(0, result, rewards=rewards)
+
+
+def _existing_file(flag: str, value: str | None) -> Path | None:
+    if value is None:
+        return None
+    path = Path(value)
+    if not path.is_file():
+        raise UsageError(f"{flag}: {path}: no such file")
+    return path
+
+
+def _writable_path(flag: str, value: str | None, *, suffix: str | None = None) -> Path | None:
+    """Check up front that `value` can be written, so a long run does not fail at its end."""
+    if value is None:
+        return None
+    path = Path(value)
+    if suffix is not None and path.suffix != suffix:
+        raise UsageError(f"{flag}: {path}: must end in {suffix}")
+    parent = path.parent if suffix is not None else path
+    existing = next((p for p in (parent, *parent.parents) if p.exists()), Path("."))
+    if not existing.is_dir() or not os.access(existing, os.W_OK):
+        raise UsageError(f"{flag}: {path}: {existing} is not a writable directory")
+    return path
+
+
+def _cmd_train(args) -> None:
+    from controllers.presets import load_preset
+    from putter.greens import load_green, resolve_green
+    from putter.recording import open_recorder
+    from putter.training import train_to_directory
+
+    green = load_green(resolve_green(args.green))
+    preset = load_preset(args.preset)
+    load = _existing_file("--load", args.load)
+    save = _writable_path("--save", args.save, suffix=".npz")
+    out = _writable_path("--out", args.out or f"runs/train_{green.name}_{preset.name}_seed{args.seed}")
+    recorder = open_recorder(args, application_id="putter_train")
+    try:
+        result = train_to_directory(green, preset, seed=args.seed, episodes=args.episodes,
+                                    max_putts=args.max_putts, out=out, load=load, save=save, recorder=recorder)
+    finally:
+        if recorder is not None:
+            recorder.close()
+    print(f"putts per episode: {' '.join(map(str, result.putts_per_episode))}")
+    print(f"first hole-in-one in episode {result.holed_in_episode} after {result.putts_before_first_hole} putts"
+          if result.holed_in_episode else "no hole-in-one")
+    print(f"results: {out}")
+
+
+def _cmd_experiment(args) -> None:
+    from putter.experiment_cli import run_experiment_command
+    from putter.experiments import EXPERIMENTS
+
+    if args.name not in EXPERIMENTS:
+        raise UsageError(f"experiment: {args.name!r} is not one of {', '.join(EXPERIMENTS)}")
+    if args.runs < 1 or args.workers < 1:
+        raise UsageError(f"--runs and --workers: must be >= 1, got {args.runs} and {args.workers}")
+    run_experiment_command(args, _writable_path("--out", args.out))
 
 
 def _cmd_replay(args) -> None:
@@ -103,6 +168,29 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_recording_arguments(putt)
     putt.set_defaults(func=_cmd_putt)
+
+    train = sub.add_parser("train", help="train the FQL + ANFIS agent on one green (the thesis's protocol)")
+    train.add_argument("--green", required=True, help="a bundled green name or a sidecar .toml path")
+    train.add_argument("--preset", required=True, help="a bundled preset name or a preset .toml path")
+    train.add_argument("--seed", type=int, required=True)
+    train.add_argument("--episodes", type=int, default=20)
+    train.add_argument("--max-putts", type=int, default=1000, help="putts per episode at most")
+    train.add_argument("--load", default=None, help="learned data (.npz) to start from")
+    train.add_argument("--save", default=None, help="where to save the learned data (.npz)")
+    train.add_argument("--out", default=None, help="results directory (default runs/train_GREEN_PRESET_seedS)")
+    add_recording_arguments(train)
+    train.set_defaults(func=_cmd_train)
+
+    experiment = sub.add_parser("experiment", help="reproduce one of the thesis's results over many seeds")
+    experiment.add_argument("name", help="table4, table5, table6, one_by_one or transfer")
+    experiment.add_argument("--runs", type=int, required=True)
+    experiment.add_argument("--workers", type=int, default=1)
+    experiment.add_argument("--out", required=True, help="results directory; re-running resumes")
+    experiment.add_argument("--preset", default=None, help="override the experiment's preset")
+    experiment.add_argument("--episodes", type=int, default=None)
+    experiment.add_argument("--max-putts", type=int, default=None)
+    experiment.add_argument("--first-seed", type=int, default=0)
+    experiment.set_defaults(func=_cmd_experiment)
 
     replay = sub.add_parser("replay", help="open a Rerun recording (.rrd) in the viewer, or summarise it")
     replay.add_argument("path", metavar="PATH.rrd")

@@ -171,3 +171,35 @@ def write_summary(out: Path, experiment: Experiment, rows: list[dict], extra: di
                "mean_putts_per_episode": mean_putts_per_episode(rows), **(extra or {})}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
+
+
+def first_episode_paths(experiment: Experiment, seed: int, **run_options) -> tuple[object, list[np.ndarray]]:
+    """Re-run one seed (runs are deterministic) and keep the ball's paths of its first episode."""
+    preset = load_preset(run_options.get("preset_name") or experiment.preset)
+    green = load_green(resolve_green(experiment.green)) if experiment.green else random_green_for(seed)
+    paths: list[np.ndarray] = []
+
+    def keep(record, result):
+        if record["episode"] == 1:
+            paths.append(result.ball_positions_m[:, :2])
+
+    train_on(green, preset, seed, episodes=1, max_putts=run_options.get("max_putts") or experiment.max_putts,
+             putt_log=keep)
+    return green, paths
+
+
+def make_figures(experiment: Experiment, rows: list[dict], out: Path, **run_options) -> list[Path]:
+    """Fig. 4.6a (putts per episode), 4.6b (first-episode histogram) and 4.7 (a median run's paths)."""
+    from putter import figures
+
+    first = [int(r["first_episode_putts"]) for r in rows]
+    median_row = sorted(rows, key=lambda r: int(r["first_episode_putts"]))[len(rows) // 2]
+    green, paths = first_episode_paths(experiment, int(median_row["seed"]), **run_options)
+    return [
+        figures.putts_per_episode({"ours": mean_putts_per_episode(rows)}, out / "putts_per_episode.png",
+                                  title=f"{experiment.title} ({len(rows)} runs)"),
+        figures.first_episode_histogram(first, out / "first_episode_histogram.png",
+                                        title=f"{experiment.name}: putts in the first episode"),
+        figures.green_top_view(green, paths, out / "median_run_paths.png",
+                               title=f"seed {median_row['seed']}: {len(paths)} putts to the hole-in-one"),
+    ]

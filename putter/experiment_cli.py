@@ -1,0 +1,53 @@
+"""`putter experiment NAME`: run, resume, summarise and draw one of the thesis's results."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from controllers.presets import load_preset
+from putter import figures
+from putter.experiments import EXPERIMENTS, format_table, make_figures, run_experiment, summarise, write_summary
+
+
+def _progress(total: int):
+    if not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="run", leave=False)
+
+
+def run_experiment_command(args, out: Path) -> None:
+    experiment = EXPERIMENTS[args.name]
+    preset = load_preset(args.preset or experiment.preset)  # a bad preset fails before any run
+    options = {"preset_name": args.preset, "episodes": args.episodes, "max_putts": args.max_putts}
+    out.mkdir(parents=True, exist_ok=True)
+    config = {"experiment": experiment.name, "runs": args.runs, "workers": args.workers,
+              "first_seed": args.first_seed, **options, "preset": preset.to_dict()}
+    (out / "config.json").write_text(json.dumps(config, indent=2) + "\n")
+
+    variants = {"with_learned": True, "without_learned": False} if experiment.pretrain_greens else {"": True}
+    summaries = {}
+    for variant, learned in variants.items():
+        target = out / variant if variant else out
+        bar = _progress(args.runs)
+        rows = run_experiment(experiment, runs=args.runs, workers=args.workers, out=target,
+                              first_seed=args.first_seed, learned=learned,
+                              on_row=(lambda _row: bar.update(1)) if bar else None, **options)
+        if bar:
+            bar.close()
+        summaries[variant] = write_summary(target, experiment, rows)
+        if not variant:
+            make_figures(experiment, rows, target, **options)
+        print(format_table(experiment, summarise(rows)) if not variant
+              else f"{variant}: first-episode putts {summarise(rows)}")
+    if experiment.pretrain_greens:
+        figures.putts_per_episode({v.replace("_", " ") + " data": s["mean_putts_per_episode"]
+                                   for v, s in summaries.items()}, out / "transfer_curve.png",
+                                  title=experiment.title)
+        thesis = experiment.thesis
+        print(f"thesis: {thesis['with_learned_data']} putts with the learned data, "
+              f"{thesis['without_best']} (best) without")
+    print(f"results: {out}")
