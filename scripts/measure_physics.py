@@ -1,0 +1,647 @@
+"""Measure the physical world's figures: stimp, cup capture, straight rolls, the arm, rest on slopes.
+
+    python scripts/measure_physics.py                      # every section (about a minute on 2 cores)
+    python scripts/measure_physics.py --only capture       # one section (repeat --only for more)
+    python scripts/measure_physics.py --list               # the section names
+
+Each section prints markdown tables of measured numbers and a PASS/FAIL line per
+bound; the exit status is 1 if any bound failed. The `offcentre` section also
+draws docs/figures/physics_capture.png (skip with --no-figure).
+
+The measurement helpers mirror tests/test_physics.py (`arrive_at_cup`,
+`capture_speed_mps`, `straight_roll_drift_m`): same release points and speeds,
+so the numbers here and the test bounds describe the same experiments.
+
+Conventions: bearings in degrees, 0 = +x, 90 = +y (straight up the green);
+an offset b > 0 puts the ball's line to the right of the cup centre; a
+deflection > 0 turned the ball to the left.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from putter.greens import Green, load_green, resolve_green
+from putter.rules import BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
+from putter.scene import SWING_PIVOT_HEIGHT_M, SceneSettings, rolling_friction_for_stimp
+from putter.sim import PuttSimulator, StopReason, bearing_deg, wrap_deg
+
+ROOT = Path(__file__).resolve().parents[1]
+FIGURE = ROOT / "docs" / "figures" / "physics_capture.png"
+GRAVITY = 9.81
+STIMP_RELEASE_M = (2.5, 0.5)
+ARRIVAL_LEAD_M = 0.08  # the ball is released this far before the cup centre (tests/test_physics.py)
+LIP_DEFLECTION_DEG = 1.0  # a ball that crossed the cup and turned more than this lipped out
+REAL_CAPTURE_MPS = 1.63
+
+
+# ---- greens and simulators ---------------------------------------------------
+
+def flat_green(*, size_m=(5.0, 7.0), start_m=(2.5, 1.0), hole_m=(2.5, 2.0), stimp_ft=10.0, name="flat"):
+    """A flat green on a 2 cm grid, as tests/conftest.py's `flat_green`."""
+    n_cols, n_rows = (int(round(extent / 0.02)) + 1 for extent in size_m)
+    return Green(name=name, heights_m=np.zeros((n_rows, n_cols)), size_m=size_m, start_m=start_m,
+                 hole_m=hole_m, stimp_ft=stimp_ft)
+
+
+def sloped_green(slope: float, *, size_m=(3.0, 3.0), stimp_ft=10.0) -> Green:
+    """A plane rising `slope` (rise/run) along +y: downhill is -y."""
+    n_cols, n_rows = (int(round(extent / 0.02)) + 1 for extent in size_m)
+    y = np.linspace(0.0, size_m[1], n_rows)
+    heights = np.repeat((slope * y)[:, None], n_cols, axis=1)
+    return Green(name=f"slope_{slope:g}", heights_m=heights, size_m=size_m, start_m=(1.5, 0.5),
+                 hole_m=(1.5, 2.6), stimp_ft=stimp_ft)
+
+
+_SIMS: dict = {}
+
+
+def sim_for(key: str) -> PuttSimulator:
+    """The simulators the sections share, built once."""
+    if key not in _SIMS:
+        _SIMS[key] = {
+            "short": lambda: PuttSimulator(flat_green()),  # 1 m putt up a 5 x 7 m flat green (conftest)
+            "wide": lambda: PuttSimulator(flat_green(size_m=(8.0, 8.0), start_m=(4.0, 4.0), hole_m=(7.5, 7.5))),
+            "wide_plain": lambda: PuttSimulator(
+                flat_green(size_m=(8.0, 8.0), start_m=(4.0, 4.0), hole_m=(7.5, 7.5)),
+                settings=SceneSettings(roll_integrator="implicitfast", crossed_hfield=False)),
+            # a 20 m strip, so that fast balls that cross the cup can roll out on the green
+            "long": lambda: PuttSimulator(flat_green(size_m=(1.0, 20.0), start_m=(0.5, 1.0), hole_m=(0.5, 2.0))),
+            # the same strip with the cup far away: putts roll out undisturbed
+            "strip": lambda: PuttSimulator(flat_green(size_m=(1.0, 20.0), start_m=(0.5, 1.0), hole_m=(0.5, 19.0))),
+        }[key]()
+    return _SIMS[key]
+
+
+def unit(bearing: float) -> np.ndarray:
+    return np.array([math.cos(math.radians(bearing)), math.sin(math.radians(bearing))])
+
+
+def deceleration_mps2(stimp_ft: float) -> float:
+    """The stimpmeter's implied rolling deceleration: 1.83^2 / (2 * stimp)."""
+    return STIMP_LAUNCH_SPEED_MPS**2 / (2.0 * stimp_ft * FOOT_M)
+
+
+# ---- the cup -------------------------------------------------------------------
+
+def arrive_at_cup(sim: PuttSimulator, speed_mps: float, offset_m: float, bearing: float = 90.0):
+    """Release the ball ARRIVAL_LEAD_M before the cup centre, `offset_m` to the right of it,
+    rolling along `bearing` (90 = straight up the green, as tests/test_physics.py)."""
+    d = unit(bearing)
+    right = np.array([d[1], -d[0]])
+    hole = np.asarray(sim.green.hole_m, float)
+    return sim.release(hole - ARRIVAL_LEAD_M * d + offset_m * right, speed_mps * d)
+
+
+def capture_speed_mps(sim, offset_m, bearing=90.0, low=0.3, high=3.0, iterations=13):
+    """The fastest entry speed that still drops, by bisection (assumes one speed window);
+    0.0 if even `low` does not drop."""
+    if not arrive_at_cup(sim, low, offset_m, bearing).holed:
+        return 0.0
+    for _ in range(iterations):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if arrive_at_cup(sim, mid, offset_m, bearing).holed else (low, mid)
+    return low
+
+
+def cup_outcome(sim, result, bearing=90.0) -> tuple[str, float, float]:
+    """(outcome, deflection_deg, hop_mm) of a ball rolled at the cup.
+
+    holed: it dropped. miss: its centre never came within the cup's 54 mm radius.
+    lip: it crossed the cup area and left turned by more than LIP_DEFLECTION_DEG.
+    skip: it crossed the cup area and went straight on.
+    The deflection is the bearing from where it last left the cup area to where it stopped,
+    minus its starting bearing (+ = turned left). hop: highest rise of its centre above rest height.
+    """
+    rest_z = sim.scene.rim_height_m + BALL_RADIUS_M
+    positions = result.ball_positions_m
+    hop_mm = 1000.0 * max(0.0, float(positions[:, 2].max() - rest_z))
+    if result.holed:
+        return "holed", 0.0, hop_mm
+    hole = np.asarray(sim.green.hole_m, float)
+    over = np.hypot(*(positions[:, :2] - hole).T) < CUP_RADIUS_M
+    if not over.any():
+        return "miss", float("nan"), hop_mm
+    exit_xy = positions[np.flatnonzero(over)[-1], :2]
+    final_xy = result.final_position_m[:2]
+    if np.hypot(*(final_xy - exit_xy)) < 0.005:  # stopped at the cup's edge: use the whole path
+        exit_xy = positions[0, :2]
+    deflection = wrap_deg(bearing_deg(final_xy - exit_xy) - bearing)
+    return ("lip" if abs(deflection) > LIP_DEFLECTION_DEG else "skip"), deflection, hop_mm
+
+
+def cell(outcome: str, deflection: float) -> str:
+    return f"lip {deflection:+.1f}°" if outcome == "lip" else outcome
+
+
+# ---- straight rolls -------------------------------------------------------------
+
+def straight_roll_drift_m(sim, bearing, *, start_m=None, distance_m=3.0) -> tuple[float, float]:
+    """(sideways drift, roll distance) of a roll released along `bearing` at the speed that rolls
+    `distance_m` at the nominal stimp deceleration 5.49 / stimp; drift > 0 = to the left."""
+    speed = math.sqrt(2 * 5.49 / sim.green.stimp_ft * distance_m)
+    d = unit(bearing)
+    start = np.asarray(sim.green.start_m if start_m is None else start_m, float)
+    result = sim.release(start, speed * d)
+    offset = result.final_position_m[:2] - start
+    return float(d[0] * offset[1] - d[1] * offset[0]), float(offset @ d)
+
+
+def contact_chatter(sim, bearing, distance_m=3.0) -> tuple[float, float, float]:
+    """(share of steps with no ball contact, rms vertical speed m/s, highest rise of the ball's bottom above
+    the ground m) while a straight roll as `straight_roll_drift_m` slows from its release to 0.05 m/s."""
+    speed = math.sqrt(2 * 5.49 / sim.green.stimp_ft * distance_m)
+    limit = sim.time_limit_s
+    sim.time_limit_s = 0.0  # the release then returns after its first 10 steps, and we step on
+    try:
+        sim.release(sim.green.start_m, speed * unit(bearing))
+    finally:
+        sim.time_limit_s = limit
+    m, d, s = sim.model, sim.data, sim.scene
+    free, vz, rise, steps = 0, [], 0.0, 0
+    while np.linalg.norm(d.qvel[s.ball_qvel][:3]) > 0.05:
+        mujoco.mj_step(m, d)
+        steps += 1
+        free += not any(s.ball_geom in (int(a), int(b)) for a, b in d.contact.geom[: d.ncon])
+        vz.append(float(d.qvel[s.ball_qvel][2]))
+        rise = max(rise, float(d.qpos[s.ball_qpos][2]) - BALL_RADIUS_M)
+    return free / steps, float(np.sqrt(np.mean(np.square(vz)))), rise
+
+
+# ---- sections -------------------------------------------------------------------
+
+class Bounds:
+    def __init__(self):
+        self.rows: list[tuple[str, str, bool]] = []
+
+    def check(self, what: str, measured: str, ok: bool) -> None:
+        self.rows.append((what, measured, bool(ok)))
+        print(f"- bound: {what}: {measured} -> {'PASS' if ok else 'FAIL'}\n")
+
+
+def table(header, rows) -> None:
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    for row in rows:
+        print("| " + " | ".join(str(v) for v in row) + " |")
+    print()
+
+
+def section_stimp(bounds: Bounds, args) -> None:
+    print("Ball released rolling at 1.83 m/s straight up a flat 5 x 7 m green, from (2.5, 0.5) m.\n")
+    rows, errors = [], []
+    for stimp in (7.0, 8.5, 10.0, 11.5, 13.0):
+        sim = PuttSimulator(flat_green(stimp_ft=stimp, hole_m=(4.5, 6.5)))
+        result = sim.release(STIMP_RELEASE_M, (0.0, STIMP_LAUNCH_SPEED_MPS))
+        rolled_ft = float(np.hypot(*(result.final_position_m[:2] - STIMP_RELEASE_M))) / FOOT_M
+        error = 100.0 * (rolled_ft / stimp - 1.0)
+        errors.append(abs(error) if result.stop_reason is StopReason.AT_REST else math.inf)
+        theory = 7 * BALL_RADIUS_M * STIMP_LAUNCH_SPEED_MPS**2 / (10 * GRAVITY * stimp * FOOT_M)
+        rows.append((f"{stimp:g}", f"{rolled_ft:.3f}", f"{error:+.2f} %", f"{sim.scene.rolling_friction:.5f}",
+                     f"{theory:.5f}", f"{deceleration_mps2(stimp):.3f}", result.stop_reason.value,
+                     f"{result.sim_time_s:.2f}"))
+        assert sim.scene.rolling_friction == rolling_friction_for_stimp(stimp)
+    table(("stimp (ft)", "rolled (ft)", "error", "rolling friction used", "theory 7rv²/(10gd)",
+           "implied decel. (m/s²)", "stop", "roll time (s)"), rows)
+    bounds.check("stimp roll error within ±3 % (5 greens)", f"worst {max(errors):.2f} %", max(errors) <= 3.0)
+
+
+def section_capture(bounds: Bounds, args) -> None:
+    sim = sim_for("short")
+    print(f"Ball released {ARRIVAL_LEAD_M * 100:.0f} cm before the cup centre, rolling straight at it "
+          "(bearing 90°), flat green, stimp 10. The entry speed is the release speed (the ball loses "
+          "< 0.03 m/s over the 26 mm to the rim).\n")
+    v_c = capture_speed_mps(sim, 0.0)
+    speeds = np.round(np.arange(0.30, 3.0001, 0.01), 2)
+    outcomes = [cup_outcome(sim, arrive_at_cup(sim, v, 0.0))[0] for v in speeds]
+    holed = np.array([o == "holed" for o in outcomes])
+    first_out = float(speeds[np.argmin(holed)]) if not holed.all() else math.nan
+    last_in = float(speeds[holed][-1]) if holed.any() else math.nan
+    mixed = [f"{v:.2f}" for v, h in zip(speeds, holed) if h and v > first_out]
+    skips = [v for v, o in zip(speeds, outcomes) if o == "skip"]
+    table(("quantity", "measured"), [
+        ("capture speed, bisection 0.3–3.0 m/s, 13 steps", f"{v_c:.3f} m/s"),
+        ("scan 0.30–3.00 m/s step 0.01: lowest speed that does not drop", f"{first_out:.2f} m/s"),
+        ("scan: highest speed that drops", f"{last_in:.2f} m/s"),
+        ("scan: speeds above the first non-drop that still drop", ", ".join(mixed) or "none"),
+        ("scan: lowest speed classified skip (straight over)", f"{min(skips):.2f} m/s" if skips else "none"),
+        ("scan: outcomes of non-drops", ", ".join(f"{k} {outcomes.count(k)}" for k in ("lip", "skip", "miss")
+                                                 if outcomes.count(k))),
+    ])
+    bounds.check("centred capture speed in 1.45–1.85 m/s (real ≈ 1.63)", f"{v_c:.3f} m/s", 1.45 <= v_c <= 1.85)
+
+    print("Centred capture speed by approach bearing (the cup is carved on a square 1 cm grid, "
+          "so it is not perfectly round):\n")
+    bearings = np.arange(16) * 22.5
+    caps = [capture_speed_mps(sim, 0.0, b) for b in bearings]
+    table(("approach bearing (°)", *(f"{b:g}" for b in bearings)), [("capture (m/s)", *(f"{c:.3f}" for c in caps))])
+    print(f"min {min(caps):.3f}, max {max(caps):.3f}, mean {np.mean(caps):.3f} m/s\n")
+    bounds.check("centred capture speed in 1.45–1.85 m/s from all 16 bearings",
+                 f"{min(caps):.3f}–{max(caps):.3f} m/s", 1.45 <= min(caps) and max(caps) <= 1.85)
+
+
+TABLE_SPEEDS = (0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0, 2.5)
+TABLE_OFFSETS = (0.0, 0.25, 0.5, 0.75, 0.9)
+FIGURE_OFFSETS = (0.0, 0.1, 0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95)
+
+
+def section_offcentre(bounds: Bounds, args) -> None:
+    sim = sim_for("short")
+    print(f"As `capture`, with the ball's line b to the right of the cup centre (R = {CUP_RADIUS_M * 1000:.0f} mm). "
+          f"Cells: holed; lip ±deflection (crossed the cup area and turned > {LIP_DEFLECTION_DEG:g}°, + = left); "
+          "skip (crossed and went straight on); miss (never over the cup).\n")
+    rows = []
+    for v in TABLE_SPEEDS:
+        rows.append((f"{v:g}", *(cell(*cup_outcome(sim, arrive_at_cup(sim, v, f * CUP_RADIUS_M))[:2])
+                                 for f in TABLE_OFFSETS)))
+    table(("entry speed (m/s)", *(f"b = {f:g} R" for f in TABLE_OFFSETS)), rows)
+
+    v_c = capture_speed_mps(sim, 0.0)
+    caps = {f: capture_speed_mps(sim, f * CUP_RADIUS_M) for f in FIGURE_OFFSETS}
+    scan = np.round(np.arange(0.30, 2.2001, 0.02), 2)
+    rows = []
+    for f in FIGURE_OFFSETS:
+        rule = v_c * math.sqrt(1 - f**2)
+        extra = ("", "")
+        if f in TABLE_OFFSETS:
+            holed = np.array([arrive_at_cup(sim, v, f * CUP_RADIUS_M).holed for v in scan])
+            extra = (f"{scan[holed][-1]:.2f}" if holed.any() else "none",
+                     f"{scan[np.argmin(holed)]:.2f}" if holed.any() and not holed.all() else "–")
+        rows.append((f"{f:g}", f"{f * CUP_RADIUS_M * 1000:.1f}",
+                     f"{caps[f]:.3f}" if caps[f] > 0 else "no drop at ≥ 0.3", f"{rule:.3f}",
+                     f"{REAL_CAPTURE_MPS * math.sqrt(1 - f**2):.3f}",
+                     f"{100 * (caps[f] / rule - 1):+.0f} %" if caps[f] > 0 else "", *extra))
+    table(("b / R", "b (mm)", "capture, bisection (m/s)", f"v_c·√(1−(b/R)²), v_c = {v_c:.3f}",
+           "1.63·√(1−(b/R)²)", "ours vs rule", "scan 0.30–2.20 step 0.02: highest drop",
+           "scan: lowest non-drop"), rows)
+
+    print("Widest line that still drops, by bisection on b at a fixed slow entry speed "
+          "(a real cup takes any b < R at low speed):\n")
+    widths = []
+    for v in (0.35, 0.5, 0.7, 1.0):
+        low, high = 0.0, 1.0
+        for _ in range(12):
+            mid = 0.5 * (low + high)
+            low, high = (mid, high) if arrive_at_cup(sim, v, mid * CUP_RADIUS_M).holed else (low, mid)
+        widths.append((f"{v:g}", f"{low:.3f}", f"{low * CUP_RADIUS_M * 1000:.1f}",
+                       f"{math.sqrt(max(0.0, 1 - (v / v_c) ** 2)):.3f}"))
+    table(("entry speed (m/s)", "widest b / R", "widest b (mm)", "rule of thumb √(1−(v/v_c)²)"), widths)
+    ordered = [caps[f] for f in TABLE_OFFSETS]
+    bounds.check("capture speed falls with offset (0, 0.25, 0.5, 0.75, 0.9 R)",
+                 " > ".join(f"{c:.2f}" for c in ordered), all(np.diff(ordered) < 0))
+    if not args.no_figure:
+        draw_capture_figure(caps, v_c)
+
+
+def draw_capture_figure(caps: dict, v_c: float) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    f = np.array(sorted(caps))
+    fine = np.linspace(0, 1, 200)
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=120)
+    ax.plot(f, [caps[x] for x in f], "o-", label="simulated (bisection, 1 cm hfield cup; 0 = no drop at ≥ 0.3 m/s)")
+    carve = SceneSettings().cup_carve_radius_m / CUP_RADIUS_M
+    ax.axvline(carve, color="grey", lw=0.8, ls="-.", label=f"carve radius {carve * CUP_RADIUS_M * 1000:.0f} mm")
+    ax.plot(fine, v_c * np.sqrt(1 - fine**2), "--", label=f"rule of thumb, v_c = {v_c:.2f} m/s (ours)")
+    ax.plot(fine, REAL_CAPTURE_MPS * np.sqrt(1 - fine**2), ":", label="rule of thumb, v_c = 1.63 m/s (real cups)")
+    ax.set_xlabel("offset of the ball's line from the cup centre, b / R  (R = 54 mm)")
+    ax.set_ylabel("highest entry speed that drops (m/s)")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 2.0)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title("Cup capture speed vs offset (flat green, stimp 10)")
+    fig.tight_layout()
+    FIGURE.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(FIGURE)
+    plt.close(fig)
+    print(f"figure: {FIGURE.relative_to(ROOT)}\n")
+
+
+def section_fast(bounds: Bounds, args) -> None:
+    sim = sim_for("long")
+    a = deceleration_mps2(sim.green.stimp_ft)
+    hole_y = sim.green.hole_m[1]
+    print("Fast balls at the cup, on a 1 x 20 m flat strip (stimp 10) so that they can roll out. "
+          f"'Free roll' is where the ball would stop with no cup, at the stimp deceleration {a:.3f} m/s².\n")
+    rows, all_out = [], True
+    for f in (0.0, 0.5):
+        for v in (2.5, 3.0, 4.0):
+            result = arrive_at_cup(sim, v, f * CUP_RADIUS_M)
+            outcome, deflection, hop = cup_outcome(sim, result)
+            all_out &= outcome != "holed"
+            past = result.final_position_m[1] - hole_y
+            free = v**2 / (2 * a) - ARRIVAL_LEAD_M
+            exit_speed = math.sqrt(2 * a * max(0.0, past - CUP_RADIUS_M))
+            rows.append((f"{f:g} R", f"{v:g}", cell(outcome, deflection) if outcome != "lip" else
+                         f"lip {deflection:+.2f}°", f"{hop:.1f}", f"{past:.2f}", f"{free:.2f}",
+                         f"{exit_speed:.2f}", result.stop_reason.value))
+    table(("offset", "entry (m/s)", "outcome", "hop (mm)", "stopped past cup centre (m)", "free roll (m)",
+           "speed leaving the cup, from the roll-out (m/s)", "stop"), rows)
+    bounds.check("balls at 2.5, 3.0, 4.0 m/s (centred and 0.5 R) do not drop", "none holed" if all_out else
+                 "some holed", all_out)
+
+
+DRIFT_STARTS_CELLS = ((0.0, 0.0), (0.3, 0.7), (0.5, 0.5), (0.9, 0.2))
+
+
+def section_drift(bounds: Bounds, args) -> None:
+    bearings = np.arange(16) * 22.5
+    print("3 m straight rolls (released at √(2·0.549·3) = 1.815 m/s) on a flat 8 x 8 m green from its centre "
+          "(4, 4) m, which is a grid vertex, and from 3 points inside a 1 cm cell (offsets in cells). "
+          "Drift: sideways offset of the stopping point from the line, + = left.\n")
+    results = {}
+    for key in ("wide", "wide_plain"):
+        sim = sim_for(key)
+        cell_m = 0.01
+        for ox, oy in DRIFT_STARTS_CELLS:
+            start = np.asarray(sim.green.start_m) + cell_m * np.array([ox, oy])
+            results[key, (ox, oy)] = [straight_roll_drift_m(sim, b, start_m=start) for b in bearings]
+    rows = []
+    for i, b in enumerate(bearings):
+        ours, plain = results["wide", (0.0, 0.0)][i], results["wide_plain", (0.0, 0.0)][i]
+        rows.append((f"{b:g}", *(f"{1000 * results['wide', s][i][0]:+.1f}" for s in DRIFT_STARTS_CELLS),
+                     f"{ours[1]:.3f}", f"{1000 * plain[0]:+.1f}", f"{plain[1]:.3f}"))
+    table(("bearing (°)", *(f"drift (mm), start +({ox:g}, {oy:g}) cell" for ox, oy in DRIFT_STARTS_CELLS),
+           "roll (m), start +(0, 0)", "plain settings: drift (mm), start +(0, 0)", "plain: roll (m)"), rows)
+
+    def worst(key, starts):
+        return max(abs(d) for s in starts for d, _ in results[key, s])
+
+    def rolls(key):
+        return np.array([r for s in DRIFT_STARTS_CELLS for _, r in results[key, s]])
+
+    rows = []
+    for key, label in (("wide", "ours: RK4 roll + crossed twin hfield"),
+                       ("wide_plain", 'plain: roll_integrator="implicitfast", crossed_hfield=False')):
+        r = rolls(key)
+        rows.append((label, f"{1000 * worst(key, DRIFT_STARTS_CELLS[:1]):.1f}",
+                     f"{1000 * worst(key, DRIFT_STARTS_CELLS):.1f}",
+                     f"{1000 * np.sqrt(np.mean([d * d for s in DRIFT_STARTS_CELLS for d, _ in results[key, s]])):.1f}",
+                     f"{r.min():.3f}–{r.max():.3f}", f"{100 * np.ptp(r) / r.mean():.1f} %"))
+    table(("settings", "worst |drift|, 16 rolls from the vertex (mm)", "worst |drift|, all 64 rolls (mm)",
+           "rms drift, 64 rolls (mm)", "roll distance range (m)", "roll spread / mean"), rows)
+    print("Contact chatter during the roll (from release until it slows to 0.05 m/s), start +(0, 0):\n")
+    rows = []
+    for key, label in (("wide", "ours"), ("wide_plain", "plain")):
+        for b in (90.0, 22.5, 45.0):
+            free, vz, rise = contact_chatter(sim_for(key), b)
+            rows.append((label, f"{b:g}", f"{100 * free:.0f} %", f"{1000 * vz:.1f}", f"{1e6 * rise:.0f}"))
+    table(("settings", "bearing (°)", "steps with no ball contact", "rms vertical speed (mm/s)",
+           "highest rise of the ball's bottom above the green (µm)"), rows)
+    w = worst("wide", DRIFT_STARTS_CELLS)
+    bounds.check("worst |drift| over 64 rolls ≤ 20 mm (goal ≤ 5 mm)", f"{1000 * w:.1f} mm", w <= 0.020)
+    bounds.check("roll distances within 3 % of each other (64 rolls)",
+                 f"{100 * np.ptp(rolls('wide')) / rolls('wide').mean():.1f} %",
+                 np.ptp(rolls("wide")) < 0.03 * rolls("wide").mean())
+
+
+STRIKE_WINDOW_S = 1.2  # how long after separation `strike` watches the roll
+SLIP_ROLLING_MPS = 0.005  # the skid has ended when the contact point slips less than this...
+SLIP_ROLLING_SHARE = 0.05  # ...or this share of the speed (MuJoCo's soft contact keeps a few % in a steady roll)
+SWINGS_RADPS = (0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0)
+
+
+def strike(sim: PuttSimulator, swing_radps: float, direction_deg: float = 90.0,
+           window_s: float = STRIKE_WINDOW_S) -> dict:
+    """Play one stroke up to the head's separation (the simulator's own reset and swing), read the ball's
+    velocity and spin there, then step the roll as `putt` does for `window_s` and watch: when the skid
+    ends (contact-point slip under SLIP_ROLLING_MPS or SLIP_ROLLING_SHARE of the speed) and the speed then,
+    the slip left at the end of the window, whether the head touches the ball again, the ball's peak
+    speed, and the arm's largest yaw rate.
+
+    Uses PuttSimulator's private `_reset` / `_swing` (the stroke is not otherwise observable mid-putt)."""
+    from putter.sim import _Samples
+
+    m, d, s = sim.model, sim.data, sim.scene
+    sim.check_command(swing_radps, direction_deg)
+    sim._reset(swing_radps, direction_deg)
+    sim._swing(_Samples(sim))
+    radius = m.geom_size[s.ball_geom][0]
+    yaw_dof = int(m.joint("yaw").dofadr[0])
+
+    def state():  # from qpos/qvel, which are current after mj_step (cvel lags by a step)
+        qvel = d.qvel[s.ball_qvel]
+        omega = np.zeros(3)  # a free joint's angular velocity is in the body frame: turn it to world
+        mujoco.mju_rotVecQuat(omega, qvel[3:6], d.qpos[s.ball_qpos][3:7])
+        slip = qvel[:3] + np.cross(omega, [0.0, 0.0, -radius])
+        return omega, float(np.hypot(*qvel[:2])), float(np.hypot(*slip[:2]))
+
+    omega, speed, slip = state()
+    launch = speed
+    forward = unit(direction_deg)
+    spin = float(np.cross([0.0, 0.0, 1.0], [*forward, 0.0]) @ omega) * radius / max(launch, 1e-12)
+    t_sep = d.time
+    m.opt.integrator = s.roll_integrator  # as PuttSimulator._roll
+    skid_s = rolling_mps = None
+    peak, rehit_steps, first_rehit_s, yaw_rate = launch, 0, None, 0.0
+    while d.time - t_sep < window_s:
+        mujoco.mj_step(m, d)
+        _, speed, slip = state()  # MuJoCo's soft contact leaves a few mm/s of slip even in a steady roll
+        if skid_s is None and slip <= max(SLIP_ROLLING_MPS, SLIP_ROLLING_SHARE * speed):
+            skid_s, rolling_mps = d.time - t_sep, speed
+        if sim._head_touches_ball():
+            rehit_steps += 1
+            first_rehit_s = d.time - t_sep if first_rehit_s is None else first_rehit_s
+        peak = max(peak, speed)
+        yaw_rate = max(yaw_rate, abs(float(d.qvel[yaw_dof])))
+    return {"launch_mps": launch, "spin_fraction": spin, "skid_s": skid_s, "rolling_mps": rolling_mps,
+            "end_slip_share": slip / max(speed, 1e-12),
+            "rehit_steps": rehit_steps, "first_rehit_s": first_rehit_s, "peak_mps": peak, "yaw_rate": yaw_rate}
+
+
+def section_swing(bounds: Bounds, args) -> None:
+    sim = sim_for("strip")
+    print("Putts straight up a flat 1 x 20 m strip (stimp 10; the cup is 18 m away, out of the way). Launch "
+          "speed: the ball's speed when the head separates (PuttResult.launch_speed_mps); head speed = swing × "
+          f"{SWING_PIVOT_HEIGHT_M} m. Then {STRIKE_WINDOW_S:g} s of the roll are watched as `putt` steps it: the spin at launch "
+          "(ωr/v; 1 = already rolling), when the skid ends (contact-point slip < 5 mm/s or 5 % of the speed; a "
+          "sphere launched without spin then rolls at 5/7 = 0.714 of its launch speed, with spin ωr/v = s at "
+          "(5 + 2s)/7), whether the head touches the ball again, and the ball's peak speed.\n")
+    swings = np.array(SWINGS_RADPS)
+    results = [sim.putt(w, 90.0) for w in swings]
+    speeds = np.array([r.launch_speed_mps for r in results])
+    slope, intercept = np.polyfit(swings, speeds, 1)
+    fit = slope * swings + intercept
+    r2 = 1 - np.sum((speeds - fit) ** 2) / np.sum((speeds - speeds.mean()) ** 2)
+    rows, rehits = [], []
+    for w, r, v, f in zip(swings, results, speeds, fit):
+        k = strike(sim, w)
+        assert k["launch_mps"] == v  # the same stroke as the putt
+        if k["rehit_steps"]:
+            rehits.append(f"{w:g}")
+        rolled = "–" if k["skid_s"] is None else f"{k['rolling_mps']:.3f} ({k['rolling_mps'] / v:.3f})"
+        rows.append((f"{w:g}", f"{w * SWING_PIVOT_HEIGHT_M:.3f}", f"{v:.4f}", f"{v / (w * SWING_PIVOT_HEIGHT_M):.4f}",
+                     f"{1000 * (v - f):+.1f}", f"{k['spin_fraction']:+.3f}",
+                     "–" if k["skid_s"] is None else f"{1000 * k['skid_s']:.0f}", rolled,
+                     f"{100 * k['end_slip_share']:.1f} %",
+                     f"{k['rehit_steps']} (at {1000 * k['first_rehit_s']:.0f} ms)" if k["rehit_steps"] else "0",
+                     f"{k['peak_mps']:.3f}", f"{k['yaw_rate']:.0f}", r.stop_reason.value))
+    table(("swing (rad/s)", "head speed (m/s)", "launch speed (m/s)", "launch / head", "fit residual (mm/s)",
+           "spin at launch ωr/v", "skid (ms)", "speed when rolling (m/s) (/ launch)", f"slip / speed at {STRIKE_WINDOW_S:g} s",
+           "head–ball contact steps after separation", "peak ball speed after separation (m/s)",
+           "arm's peak yaw rate after separation (rad/s)", "putt stop"), rows)
+    scan = np.round(np.arange(0.1, 5.0001, 0.05), 2)
+    rehit_scan = [w for w in scan if strike(sim, w)["rehit_steps"]]
+    ratio = speeds / (swings * SWING_PIVOT_HEIGHT_M)
+    monotonic = bool(np.all(np.diff(speeds) > 0))
+    table(("quantity", "measured"), [
+        ("strictly increasing", "yes" if monotonic else "NO"),
+        ("linear fit: slope", f"{slope:.4f} m/s per rad/s"),
+        ("linear fit: intercept", f"{intercept:+.4f} m/s"),
+        ("linear fit: R²", f"{r2:.6f}"),
+        ("launch / head speed: range", f"{ratio.min():.4f}–{ratio.max():.4f}"),
+        ("elastic-collision limit 2M/(M+m), free head 0.35 kg, ball 45.93 g", f"{2 * 0.35 / (0.35 + 0.04593):.4f}"),
+        (f"swings (scan 0.1–5.0 rad/s, step 0.05) where the head hits the ball again within {STRIKE_WINDOW_S:g} s",
+         f"{len(rehit_scan)} of {len(scan)}: {min(rehit_scan):g}–{max(rehit_scan):g} rad/s" if rehit_scan else "none"),
+    ])
+    bounds.check("launch speed strictly increasing in the swing command (15 points, 0.1–5 rad/s)",
+                 "yes" if monotonic else "no", monotonic)
+    bounds.check("linear fit R² ≥ 0.999", f"{r2:.6f}", r2 >= 0.999)
+    bounds.check("the head does not touch the ball again after separation (15 swings)",
+                 f"re-hit at swing {', '.join(rehits)} rad/s" if rehits else "never", not rehits)
+
+
+DIRECTIONS_DEG = (-180.0, -150.0, -120.0, -90.0, -60.0, -30.0, -5.0, 0.0, 30.0, 45.0, 60.0, 90.0, 123.07,
+                  150.0, 179.0, 180.0)
+
+
+def section_direction(bounds: Bounds, args) -> None:
+    sim = sim_for("wide")
+    print("Putts at swing 1.0 rad/s from the centre of the flat 8 x 8 m green; error = bearing of the ball's "
+          "velocity at separation − direction command.\n")
+    rows, errors = [], []
+    for command in DIRECTIONS_DEG:
+        result = sim.putt(1.0, command)
+        error = wrap_deg(result.launch_direction_deg - command)
+        errors.append(abs(error))
+        rows.append((f"{command:g}", f"{result.launch_direction_deg:.5f}", f"{error:+.5f}"))
+    table(("command (°)", "launch direction (°)", "error (°)"), rows)
+    bounds.check(f"|direction error| ≤ 0.05° ({len(DIRECTIONS_DEG)} directions)", f"worst {max(errors):.5f}°",
+                 max(errors) <= 0.05)
+
+
+def settle(sim: PuttSimulator, position_m, seconds: float) -> dict:
+    """Set the ball down at rest at `position_m`; report the putt's stop, then keep stepping
+    `seconds` more and report the creep."""
+    result = sim.release(position_m, (0.0, 0.0))
+    s, m, d = sim.scene, sim.model, sim.data
+    before = d.qpos[s.ball_qpos][:2].copy()
+    speeds = []
+    for _ in range(int(round(seconds / (10 * m.opt.timestep)))):
+        mujoco.mj_step(m, d, 10)
+        speeds.append(float(np.linalg.norm(d.qvel[s.ball_qvel][:3])))
+    after = d.qpos[s.ball_qpos][:2].copy()
+    moved = result.final_position_m[:2] - np.asarray(position_m, float)
+    return {"result": result, "moved_m": float(np.hypot(*moved)), "moved_bearing": bearing_deg(moved),
+            "creep_mmps": 1000 * float(np.hypot(*(after - before))) / seconds,
+            "max_speed_after_mmps": 1000 * max(speeds) if speeds else 0.0}
+
+
+def section_slope(bounds: Bounds, args) -> None:
+    green = load_green(resolve_green("single_hill"))
+    sim = PuttSimulator(green)
+    n_rows, n_cols = green.heights_m.shape
+    dy, dx = green.size_m[1] / (n_rows - 1), green.size_m[0] / (n_cols - 1)
+    gy, gx = np.gradient(green.heights_m, dy, dx)
+    slope = np.hypot(gx, gy)
+    y, x = np.meshgrid(np.linspace(0, green.size_m[1], n_rows), np.linspace(0, green.size_m[0], n_cols),
+                       indexing="ij")
+    xy = np.stack([x, y], axis=-1)
+    usable = (green.edge_distance_m(xy) > 0.5) & (np.hypot(x - green.hole_m[0], y - green.hole_m[1]) > 0.3)
+    i, j = np.unravel_index(np.argmax(np.where(usable, slope, -1.0)), slope.shape)
+    point = (float(x[i, j]), float(y[i, j]))
+    downhill = bearing_deg((-gx[i, j], -gy[i, j]))
+    hill = settle(sim, point, 1.0)
+    r = hill["result"]
+    print("A ball set down at rest (zero velocity) with the arm lifted clear. The simulator calls it at rest "
+          f"when its speed stays under {sim.rest_speed_mps * 1000:g} mm/s for {sim.rest_duration_s:g} s; "
+          "'creep' keeps stepping 5 s (single_hill: 1 s) after that and measures how far it moves.\n")
+    table(("quantity", "measured"), [
+        ("single_hill steepest point (≥ 0.5 m from the edge, ≥ 0.3 m from the hole)",
+         f"({point[0]:.2f}, {point[1]:.2f}) m, slope {100 * slope[i, j]:.1f} %, downhill bearing {downhill:.1f}°"),
+        ("outcome", f"{r.stop_reason.value} after {r.sim_time_s:.2f} s, at ({r.final_position_m[0]:.2f}, "
+                    f"{r.final_position_m[1]:.2f}) m"),
+        ("distance moved / bearing of the move", f"{hill['moved_m']:.3f} m / {hill['moved_bearing']:.1f}° "
+                                                 f"({wrap_deg(hill['moved_bearing'] - downhill):+.1f}° from downhill)"),
+        ("initial direction of travel (first 0.2 s)",
+         f"{bearing_deg(r.ball_positions_m[20, :2] - r.ball_positions_m[0, :2]):.1f}°"),
+    ])
+    rolled = hill["moved_m"] > 0.05 and abs(wrap_deg(bearing_deg(r.ball_positions_m[20, :2] - r.ball_positions_m[0, :2])
+                                                     - downhill)) < 10
+    bounds.check("a ball at rest on single_hill's steepest point rolls downhill",
+                 f"moved {hill['moved_m']:.2f} m", rolled)
+
+    print("Planes of constant slope (3 x 3 m, stimp 10, uphill = +y), ball set down at rest at (1.5, 1.5) m:\n")
+    rows, stays = [], {}
+    for s in (0.01, 0.02, 0.03, 0.05, 0.07, 0.075, 0.08, 0.085, 0.10):
+        out = settle(PuttSimulator(sloped_green(s)), (1.5, 1.5), 5.0)
+        res = out["result"]
+        stays[s] = res.stop_reason is StopReason.AT_REST and out["creep_mmps"] < 5.0
+        rows.append((f"{100 * s:g} %", res.stop_reason.value, f"{res.sim_time_s:.2f}", f"{1000 * out['moved_m']:.2f}",
+                     f"{out['creep_mmps']:.4f}" if res.stop_reason is StopReason.AT_REST else "–"))
+    table(("slope", "stop", "stop time (s)", "moved before the stop (mm)", "creep over the next 5 s (mm/s)"), rows)
+
+    low, high = 0.05, 0.12
+    for _ in range(10):
+        mid = 0.5 * (low + high)
+        out = settle(PuttSimulator(sloped_green(mid)), (1.5, 1.5), 1.0)
+        low, high = (mid, high) if out["result"].stop_reason is StopReason.AT_REST else (low, mid)
+    theory = rolling_friction_for_stimp(10.0) / BALL_RADIUS_M
+    print(f"Steepest slope that holds a ball at rest (bisection, stop = at_rest): {100 * low:.2f}–{100 * high:.2f} %; "
+          f"MuJoCo's rolling-friction limit tan θ = μr / r = {rolling_friction_for_stimp(10.0):.5f} / "
+          f"{BALL_RADIUS_M:.6f} = {100 * theory:.2f} %.\n")
+    bounds.check("a ball at rest on a 2 % slope stays (at_rest, creep < 5 mm/s)",
+                 "stays" if stays[0.02] else "rolls", stays[0.02])
+
+
+SECTIONS = {
+    "stimp": ("1. Stimp calibration", section_stimp),
+    "capture": ("2. Cup capture, centred", section_capture),
+    "offcentre": ("3. Cup capture off centre", section_offcentre),
+    "fast": ("4. Fast balls", section_fast),
+    "drift": ("5. Straight rolls on a flat green", section_drift),
+    "swing": ("6. Swing command → launch speed", section_swing),
+    "direction": ("7. Direction at separation", section_direction),
+    "slope": ("8. At rest on a slope", section_slope),
+}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", action="append", choices=sorted(SECTIONS), metavar="NAME",
+                        help=f"run only this section (repeatable): {', '.join(SECTIONS)}")
+    parser.add_argument("--no-figure", action="store_true", help="do not draw docs/figures/physics_capture.png")
+    parser.add_argument("--list", action="store_true", help="list the sections and exit")
+    args = parser.parse_args(argv)
+    if args.list:
+        for name, (title, _) in SECTIONS.items():
+            print(f"{name:10s} {title}")
+        return 0
+    bounds = Bounds()
+    print(f"MuJoCo {mujoco.__version__}, numpy {np.__version__}\n")
+    total = time.perf_counter()
+    for name in args.only or SECTIONS:
+        title, run = SECTIONS[name]
+        print(f"### {title} (`--only {name}`)\n")
+        started = time.perf_counter()
+        run(bounds, args)
+        print(f"(section {name}: {time.perf_counter() - started:.1f} s)\n")
+    failed = [row for row in bounds.rows if not row[2]]
+    print(f"{len(bounds.rows) - len(failed)}/{len(bounds.rows)} bounds pass; total {time.perf_counter() - total:.1f} s")
+    for what, measured, _ in failed:
+        print(f"FAILED: {what}: {measured}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
