@@ -29,7 +29,7 @@ its world coordinates are green coordinates (x across, y along the green, z up, 
 
     world                                   static: Z-up view coordinates; outcome classes (AnnotationContext)
     world/<g>                               static: Transform3D (layout offset), AnyValues (name, stimp, ...)
-    world/<g>/green                         static: Mesh3D of the surface, coloured by height (1 cm bands)
+    world/<g>/green                         static: Mesh3D of the surface (7 cm cells), coloured by height (1 cm bands)
     world/<g>/green/edge                    static: LineStrips3D, the green's outline
     world/<g>/cup                           static: Mesh3D, the cup's dark disc
     world/<g>/cup/ring                      static: LineStrips3D, the cup's rim (108 mm)
@@ -39,7 +39,7 @@ its world coordinates are green coordinates (x across, y along the green, z up, 
     world/<g>/ball                          per sample: Transform3D (position, orientation)
     world/<g>/ball/sphere                   static: Ellipsoids3D, the ball
     world/<g>/putts/trajectory              per putt: LineStrips3D, class = outcome
-    world/<g>/putts/launch                  per putt: Arrows3D, the launch velocity (1 m per m/s), at launch
+    world/<g>/putts/launch                  per putt: Arrows3D, the launch velocity x 0.25 s, at launch
     world/<g>/putts/final                   per putt: Points3D at the final position, class = outcome
     info/<g>                                static: TextDocument, the green's name, stimp, size, start, hole
     putts/miss/{distance_m,bearing_deg}     per putt: Scalars (+ long / left)
@@ -111,9 +111,11 @@ SERVER_MEMORY_LIMIT = "1GiB"
 
 ARM_BODIES = ("yaw_base", "arm")  # the order of PuttResult.arm_positions_m / arm_quats_wxyz
 PUTT_GAP_S = 0.5  # sim_time between two recorded putts
-MAX_PENDING_PUTTS = 10  # per-sample poses are sent in batches of up to this many putts...
-MAX_PENDING_S = 1.0  # ...or this many seconds of wall time (see Recorder.flush)
-DISPLAY_CELL_M = 0.05  # the green mesh's cell (the physics grid is 1 cm)
+MAX_PENDING_PUTTS = 20  # per-sample poses are sent in batches of up to this many putts...
+MAX_PENDING_S = 2.0  # ...or this many seconds of wall time; Rerun's batcher collects everything else as long
+# (see Recorder.flush): a live viewer lags by up to 2 s, and a long run makes a few chunks per putt, not dozens
+DISPLAY_CELL_M = 0.07  # the green mesh's cell (the physics grid is 1 cm); 0.3 MB for a 5 x 7 m green
+ARROW_SCALE_S = 0.25  # the launch arrow is the launch velocity times this: where the ball would be 0.25 s later
 CONTOUR_BAND_M = 0.01  # the mesh is shaded in bands of this height
 GREEN_LAYOUT_GAP_M = 1.0
 
@@ -306,6 +308,7 @@ class Recorder:
         self._clock_s = 0.0
         self._styled: set[str] = set()
         self._learning = False
+        self._blueprint_sent = False
         self.putts_seen = 0
         self.putts_recorded = 0
         self._pending: dict[str, list] = {}
@@ -338,7 +341,8 @@ class Recorder:
 
         import rerun as rr
 
-        stream = rr.RecordingStream(application_id, recording_id=uuid.uuid4(), send_properties=False)
+        stream = rr.RecordingStream(application_id, recording_id=uuid.uuid4(), send_properties=False,
+                                    batcher_config=rr.ChunkBatcherConfig(flush_tick=MAX_PENDING_S))
         sinks = []
         if rrd is not None:
             sinks.append(rr.FileSink(str(rrd)))
@@ -378,16 +382,14 @@ class Recorder:
             return
         self.closed = True
         self.flush()
+        if not self._blueprint_sent:
+            self._send_blueprint()
         self._send_properties(None)
         self.stream.flush(timeout_sec=30.0)
         if linger and self._keep_serving_uri is not None:
             print(f"putter: run done; still serving at {self._keep_serving_uri} - press Ctrl-C to stop",
                   file=sys.stderr)
-            try:
-                while True:
-                    time.sleep(1.0)
-            except KeyboardInterrupt:
-                pass
+            _wait_for_interrupt()
         self.stream.disconnect()
 
     def _send_properties(self, recording_name: str | None) -> None:
@@ -406,7 +408,6 @@ class Recorder:
         self.stream.log("world", rr.AnnotationContext([
             rr.AnnotationInfo(id=cid, label=label, color=color) for cid, label, color in OUTCOMES.values()]),
             static=True)
-        self._send_blueprint()
 
     def log_green(self, green, scene) -> str:
         """Log `green` (a putter.greens.Green) and its compiled `scene` (PuttSimulator.scene) as static
@@ -536,20 +537,25 @@ class Recorder:
         stream.set_time("putt", sequence=putt_index)
         stream.set_time("sim_time", duration=float(times[launch_i]))
         speed, bearing = float(result.launch_speed_mps), np.radians(float(result.launch_direction_deg))
+        reach = speed * ARROW_SCALE_S
         stream.log(f"{root}/putts/launch", rr.Arrows3D(
-            origins=[entry.ball_start_m], vectors=[[speed * np.cos(bearing), speed * np.sin(bearing), 0.0]],
-            radii=0.006, colors=[(255, 255, 255)],
-            labels=[f"{speed:.2f} m/s @ {result.launch_direction_deg:.1f} deg"]))
+            origins=[entry.ball_start_m], vectors=[[reach * np.cos(bearing), reach * np.sin(bearing), 0.0]],
+            radii=0.006, colors=[(255, 255, 255)], show_labels=False,
+            labels=[f"putt {putt_index}: {speed:.2f} m/s @ {result.launch_direction_deg:.1f} deg"]))
         stream.set_time("sim_time", duration=t_end)
-        stream.log(f"{root}/putts/trajectory", rr.LineStrips3D([ball], radii=0.005, class_ids=[class_id]))
-        stream.log(f"{root}/putts/final", rr.Points3D([ball[-1]], radii=0.03, class_ids=[class_id]))
-        for path, value in (("putts/miss/distance_m", result.miss_distance_m),
-                            ("putts/miss/bearing_deg", result.miss_bearing_deg),
-                            ("putts/launch/speed_mps", result.launch_speed_mps),
-                            ("putts/launch/direction_deg", result.launch_direction_deg),
-                            ("putts/command/swing_radps", result.swing_radps),
-                            ("putts/command/direction_deg", result.direction_deg)):
-            self._scalar(path, value)
+        label = [f"putt {putt_index}: {OUTCOMES[outcome][1]}"]
+        stream.log(f"{root}/putts/trajectory", rr.LineStrips3D([ball], radii=0.005, class_ids=[class_id],
+                                                               labels=label, show_labels=False))
+        stream.log(f"{root}/putts/final", rr.Points3D([ball[-1]], radii=0.03, class_ids=[class_id],
+                                                      labels=label, show_labels=False))
+        for path, value, name, color in (
+                ("putts/miss/distance_m", result.miss_distance_m, "miss distance (m)", (190, 120, 255)),
+                ("putts/miss/bearing_deg", result.miss_bearing_deg, "miss bearing (deg)", (60, 200, 190)),
+                ("putts/launch/speed_mps", result.launch_speed_mps, "launch speed (m/s)", (250, 210, 80)),
+                ("putts/launch/direction_deg", result.launch_direction_deg, "launch direction", (140, 200, 255)),
+                ("putts/command/swing_radps", result.swing_radps, "swing command (rad/s)", PART_COLORS["strength"]),
+                ("putts/command/direction_deg", result.direction_deg, "direction command", PART_COLORS["direction"])):
+            self._scalar(path, value, name=name, color=color)
         stream.log("log/putts", rr.TextLog(putt_line(putt_index, result, rewards=rewards, episode=episode,
                                                      holed_in_one=holed_in_one),
                                            level="WARN" if outcome == "off_green" else "INFO"))
@@ -567,10 +573,11 @@ class Recorder:
                                                    np.asarray(translations, np.float32), _xyzw(quats_wxyz)))
 
     def flush(self) -> None:
-        """Send the queued per-sample poses: one `send_columns` per entity for all queued putts. Putts
-        queue up to MAX_PENDING_PUTTS putts or MAX_PENDING_S seconds, so that a long run makes few
-        large chunks rather than many small ones (the file's footer keeps an index entry per chunk
-        in memory until the file is closed)."""
+        """Send the queued per-sample poses: one `send_columns` per entity for all queued putts. They
+        queue for up to MAX_PENDING_PUTTS putts or MAX_PENDING_S seconds, and the stream's batcher
+        holds the other rows as long, so that a long run makes a few large chunks per putt rather than
+        dozens of one-row ones: each chunk costs about 1 kB of file, and the file's footer keeps an
+        index entry per chunk in memory until the file is closed."""
         rr = self._rr
         pending, self._pending, self._pending_putts = self._pending, {}, 0
         for path, items in pending.items():
@@ -622,7 +629,6 @@ class Recorder:
         stream.log("log/episodes", rr.TextLog(f"episode {episode} ended at putt {putt_index} after {putts} putts",
                                               level="INFO"))
         stream.reset_time()
-        self.flush()
 
     # -- helpers --------------------------------------------------------------------
     def _scalar(self, path: str, value, *, name: str | None = None, color=None, points: bool = False) -> None:
@@ -636,12 +642,34 @@ class Recorder:
         self.stream.log(path, rr.Scalars(float(value)))
 
     def _send_blueprint(self) -> None:
+        self._blueprint_sent = True
         self.stream.send_blueprint(build_blueprint(self._rrb, learning=self._learning,
                                                    green=self._current.green if self._current else None),
                                    make_active=True, make_default=True)
 
 
 # ---- pieces -------------------------------------------------------------------------
+
+def _wait_for_interrupt() -> None:
+    """Sleep until Ctrl-C, or SIGTERM (so that `kill` still finishes the files cleanly)."""
+    import signal
+    import threading
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        while True:
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
 
 def _xyzw(quats_wxyz) -> np.ndarray:
     """MuJoCo's wxyz quaternions as Rerun's xyzw."""
@@ -733,7 +761,7 @@ def green_description(green, scene) -> str:
              f"{green.hole_m[1]:g}) m: a {length:.2f} m putt",
              f"* **heights** {heights.min():.3f} .. {heights.max():.3f} m (bands: 1 cm)"]
     if green.source is not None:
-        lines.append(f"* **asset** `{green.source}`")
+        lines.append(f"* **asset** `{Path(green.source).name}`")
     if green.notes:
         lines += ["", green.notes]
     lines += ["", "Outcomes: gold holed, red off green, blue short, magenta long."]
@@ -747,8 +775,8 @@ def build_blueprint(rrb, *, learning: bool, green=None):
         width, length = green.size_m
         start, hole = np.asarray(green.start_m, float), np.asarray(green.hole_m, float)
         target = [width / 2, length / 2, 0.0]
-        back = start - (hole - start) / max(np.hypot(*(hole - start)), 1e-9) * 0.45 * length
-        eye = rrb.EyeControls3D(position=[float(back[0]), float(back[1]), 0.55 * max(width, length)],
+        back = start - (hole - start) / max(np.hypot(*(hole - start)), 1e-9) * 0.3 * length
+        eye = rrb.EyeControls3D(position=[float(back[0]), float(back[1]), 0.45 * max(width, length)],
                                 look_target=target, eye_up=[0, 0, 1])
     history = [rrb.VisibleTimeRange(timeline, start=rrb.TimeRangeBoundary.infinite(),
                                     end=rrb.TimeRangeBoundary.cursor_relative())
@@ -757,23 +785,30 @@ def build_blueprint(rrb, *, learning: bool, green=None):
     text = rrb.TextLogView(origin="log", name="putts")
     info = rrb.TextDocumentView(origin="info", name="green info")
     left = rrb.Vertical(world, rrb.Horizontal(info, text, column_shares=[1, 2]), row_shares=[3, 1])
-    putt_plots = [rrb.TimeSeriesView(origin="putts/miss", name="miss (m, deg)"),
-                  rrb.TimeSeriesView(origin="putts/launch", name="launch (m/s, deg)"),
-                  rrb.TimeSeriesView(origin="putts/command", name="motor commands (rad/s, deg)")]
+    def series(name, *contents):
+        return rrb.TimeSeriesView(origin="/", contents=list(contents), name=name)
+
+    miss_distance = series("miss distance (m; + long)", "putts/miss/distance_m")
+    miss_bearing = series("miss bearing (deg; + left)", "putts/miss/bearing_deg")
+    direction = series("direction: command vs launch (deg)", "putts/command/direction_deg",
+                       "putts/launch/direction_deg")
+    strength = series("swing command (rad/s), launch speed (m/s)", "putts/command/swing_radps",
+                      "putts/launch/speed_mps")
     if learning:
         right = rrb.Grid(
-            rrb.TimeSeriesView(origin="learning/episode", name="putts per episode"),
-            rrb.TimeSeriesView(origin="learning/reward", name="reward per part"),
-            rrb.TimeSeriesView(origin="learning/command/strength", name="strength: ANFIS vs desired (rad/s)"),
-            rrb.TimeSeriesView(origin="learning/command/direction", name="direction: ANFIS vs desired (deg)"),
-            rrb.TimeSeriesView(origin="learning/fql/decision", name="FQL decision"),
-            rrb.TimeSeriesView(origin="learning/fql/global_q", name="FQL global Q"),
-            rrb.BarChartView(origin="learning/truth_values/strength", name="truth values: strength rules"),
-            rrb.BarChartView(origin="learning/truth_values/direction", name="truth values: direction rules"),
-            putt_plots[0], putt_plots[2],
+            series("putts per episode", "learning/episode/**"),
+            series("reward per part", "learning/reward/**"),
+            series("strength: ANFIS vs desired command (rad/s)", "learning/command/strength/**"),
+            series("direction: ANFIS vs desired command (deg)", "learning/command/direction/**"),
+            series("strength: FQL decision (roll, m)", "learning/fql/decision/strength"),
+            series("direction: FQL decision (deg)", "learning/fql/decision/direction"),
+            series("FQL global Q", "learning/fql/global_q/**"),
+            miss_distance,
+            rrb.BarChartView(origin="learning/truth_values/strength", name="truth values now: strength rules"),
+            rrb.BarChartView(origin="learning/truth_values/direction", name="truth values now: direction rules"),
             grid_columns=2, name="learning")
     else:
-        right = rrb.Vertical(*putt_plots, name="putts")
+        right = rrb.Vertical(miss_distance, miss_bearing, strength, direction, name="putts")
     return rrb.Blueprint(
         rrb.Horizontal(left, right, column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),

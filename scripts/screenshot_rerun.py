@@ -1,7 +1,7 @@
 """Screenshot a recording in the real Rerun viewer, headless (no display needed).
 
     python scripts/screenshot_rerun.py RUN.rrd docs/figures/rerun_putts.png [--size 1600x900]
-        [--timeline putt] [--at N] [--wait 4]
+        [--timeline putt] [--at N] [--wait 10]
 
 It starts `rerun --headless --window-size WxH --bind 127.0.0.1` on a free port, drives it
 with `rerun.experimental.ViewerClient` (rerun-sdk 0.41): waits until the file has loaded, puts
@@ -27,18 +27,25 @@ def free_port() -> int:
         return sock.getsockname()[1]
 
 
-def last_index(path: Path, timeline: str) -> int | None:
+def last_index(path: Path, timeline: str) -> tuple[float | None, bool]:
+    """(the last value on `timeline`, whether it is a duration timeline, in seconds)."""
+    import pyarrow as pa
     from rerun.chunk import RrdReader
 
-    last = None
+    last, is_duration = None, False
     for chunk in RrdReader(str(path)).stream():
         batch = chunk.to_record_batch()
         if timeline in batch.schema.names and batch.num_rows:
-            values = [v for v in batch.column(timeline).to_pylist() if v is not None]
+            column = batch.column(timeline)
+            if pa.types.is_duration(column.type):
+                is_duration = True
+                column = column.cast(pa.int64())
+            values = [v for v in column.to_pylist() if v is not None]
             if values:
-                top = max(values)
-                last = top if last is None else max(last, top)
-    return last
+                last = max(values) if last is None else max(last, max(values))
+    if last is not None and is_duration:
+        last *= 1e-9
+    return last, is_duration
 
 
 def main() -> int:
@@ -47,8 +54,10 @@ def main() -> int:
     parser.add_argument("png")
     parser.add_argument("--size", default="1600x900", help="window size in logical points, WxH")
     parser.add_argument("--timeline", default="putt")
-    parser.add_argument("--at", type=int, default=None, help="time cursor (default: the last value)")
-    parser.add_argument("--wait", type=float, default=3.0, help="seconds to let the views settle before the shot")
+    parser.add_argument("--at", type=float, default=None,
+                        help="time cursor: a putt index, or seconds on sim_time (default: the last value)")
+    parser.add_argument("--wait", type=float, default=10.0,
+                        help="seconds to let the views settle (and the viewer's start-up notices fade) before the shot")
     args = parser.parse_args()
 
     from rerun.experimental import ViewerClient
@@ -58,7 +67,8 @@ def main() -> int:
         print(f"screenshot_rerun: {rrd}: no such file", file=sys.stderr)
         return 2
     png.parent.mkdir(parents=True, exist_ok=True)
-    at = args.at if args.at is not None else last_index(rrd, args.timeline)
+    last, is_duration = last_index(rrd, args.timeline)
+    at = args.at if args.at is not None else last
     rerun_bin = Path(sys.executable).with_name("rerun")
     port = free_port()
     viewer_cmd = [str(rerun_bin) if rerun_bin.exists() else "rerun", "--headless", "--window-size", args.size,
@@ -81,7 +91,9 @@ def main() -> int:
         while (state.loading or not state.recordings) and time.monotonic() < deadline:
             time.sleep(0.25)
             state = viewer.get_state()
-        if at is not None:
+        if at is not None and is_duration:
+            viewer.set_time(args.timeline, duration=float(at), play_state="paused")
+        elif at is not None:
             viewer.set_time(args.timeline, sequence=int(at), play_state="paused")
         time.sleep(args.wait)
         for view in viewer.get_state().views:
