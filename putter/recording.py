@@ -11,7 +11,8 @@ Three ways to record, from any command that calls `add_recording_arguments`
   purpose (`--rerun-serve 0.0.0.0:9876`); from another machine, tunnel it:
   `ssh -L 9876:127.0.0.1:9876 server`, then `rerun rerun+http://127.0.0.1:9876/proxy`. When the
   run ends it keeps serving (the server buffers up to 1 GiB for late viewers) until Ctrl-C.
-* `--rerun-every N` records one putt in N (putt indices 0, N, 2N, ...) and every holed putt.
+* `--rerun-every N` records one putt in N (putt indices 0, N, 2N, ...) and every holed putt;
+  the learning curves (`log_learning`, about 1 kB a putt) keep every putt.
 
 Without a flag nothing is recorded and nothing from Rerun is imported: this module imports
 only numpy at import time, and `rerun` when a `Recorder` is opened.
