@@ -22,6 +22,7 @@ PRESETS_DIR = Path(__file__).resolve().parent / "presets"
 PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")
 ANFIS_MODES = ("hybrid", "gd", "lse_then_gd", "lse")
+CORRECTIONS = ("proportional", "secant")
 
 
 class PresetError(ValueError):
@@ -54,6 +55,9 @@ class ANFISConfig:
     input_range: tuple[float, float]
     prior_slope: float
     prior_intercept: float
+    # Reset RLS's covariance to s0 I before every update: each step then moves the output at the
+    # current decision onto its target (no averaging over past targets, and no wind-up).
+    covariance_reset: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,14 +66,17 @@ class PartConfig:
     its own word centre (strength: multipliers of the distance word in metres; direction: degrees
     added to the direction word). "absolute": the singletons are the decision values themselves.
     `correction_gain` and `max_correction` shape the desired command estimated from a miss
-    (controllers.putting_agent.desired_commands): strength as a factor of at most
-    1 + max_correction either way, direction as at most max_correction degrees."""
+    (controllers.putting_agent.MissCorrector): strength as a factor of at most
+    1 + max_correction either way, direction as at most max_correction degrees. Strength only:
+    `aim_past_hole_m` makes the desired roll end that far past the hole ("never up, never in")."""
 
     singletons: tuple[float, ...]
     singleton_mode: str
     correction_gain: float
     max_correction: float
     anfis: ANFISConfig | None
+    correction: str = "proportional"
+    aim_past_hole_m: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -110,6 +117,8 @@ def _take(table: dict, cls, where: str, prefix: str, converters: dict | None = N
         elif field.type == "float" and _number(value):
             values[name] = float(value)
         elif field.type == "int" and isinstance(value, int) and not isinstance(value, bool):
+            values[name] = value
+        elif field.type == "bool" and isinstance(value, bool):
             values[name] = value
         elif field.type == "str" and isinstance(value, str):
             values[name] = value
@@ -154,7 +163,8 @@ def load_preset(name_or_path: str | Path) -> Preset:
             raise PresetError(f"{where}: {field}.anfis: expected a table")
         body = {k: v for k, v in value.items() if k != "anfis"}
         config = _take(body, _PartBody, where, f"{field}.",
-                       {"singletons": numbers, "singleton_mode": choice(SINGLETON_MODES)})
+                       {"singletons": numbers, "singleton_mode": choice(SINGLETON_MODES),
+                        "correction": choice(CORRECTIONS)})
         anfis_config = None if anfis is None else _take(
             anfis, ANFISConfig, where, f"{field}.anfis.",
             {"input_range": lambda v, f: numbers(v, f, count=2), "mode": choice(ANFIS_MODES)})
@@ -180,6 +190,8 @@ class _PartBody:
     singleton_mode: str
     correction_gain: float
     max_correction: float
+    correction: str = "proportional"
+    aim_past_hole_m: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)

@@ -13,8 +13,9 @@ in metres (distance word centre x multiplier) and the direction decision a beari
 decision values themselves; without an ANFIS the decision *is* the command (thesis Table 4).
 
 After each putt the FQL learns from its part's reward (Eq. 2.10), and the ANFIS learns online
-(RLS + GD, Eq. 3.3-3.5) toward a desired command estimated from the observed miss:
-v_d = v sqrt(d_goal / d_rolled) (roll distance ~ speed^2) and theta_d = theta - bearing miss.
+(RLS + GD, Eq. 3.3-3.5) toward a desired command estimated from the observed miss
+(MissCorrector): v_d = v sqrt(d_goal / d_rolled) (roll distance ~ speed^2) and
+theta_d = theta - bearing miss, the thesis's reading; or a secant step on the last two putts.
 The ANFIS works in normalised units: its input is the decision scaled from the preset's
 input_range to [0, 1], its output the command scaled from the actuator range to [0, 1], so
 that its GD rates do not depend on the units of either.
@@ -73,6 +74,7 @@ class AgentPart:
             self._decision_low, self._decision_span = a.input_range[0], a.input_range[1] - a.input_range[0]
             self._command_low = self.command_limits[0]
             self._command_span = self.command_limits[1] - self.command_limits[0]
+            self._covariance_reset = a.covariance_reset
             self.anfis = ANFIS(1, a.words, [(0.0, 1.0)], learning_rate=a.learning_rate,
                                forgetting=a.forgetting, s0=a.s0, mode=a.mode)
             # The prior y = k x + m, rewritten for normalised input and output.
@@ -112,6 +114,8 @@ class AgentPart:
         self.fql.update(reward, self.part_states(states), terminal)
         if self.anfis is not None:
             target = (float(np.clip(desired_command, *self.command_limits)) - self._command_low) / self._command_span
+            if self._covariance_reset:
+                self.anfis.reset_covariance()
             self.anfis.partial_fit(self._anfis_input(self._last.decision), target)
 
     def state_dict(self) -> dict:
@@ -126,25 +130,57 @@ class AgentPart:
             self.anfis.load_state_dict({k[6:]: v for k, v in state.items() if k.startswith("anfis.")})
 
 
-def desired_commands(*, swing_radps: float, direction_deg: float, stop_reason: str, putt_length_m: float,
-                     rolled_along_m: float, miss_bearing_deg: float, strength: PartConfig,
-                     direction: PartConfig) -> dict[str, float]:
-    """The commands that would have holed this putt, estimated from its miss (THESIS.md §4).
+class MissCorrector:
+    """Estimates one part's desired command from the miss of the putt it just played.
 
-    Strength: v sqrt(d_goal / d_rolled), since roll distance grows as launch speed squared; a ball
-    that ran off the side of the green short of the hole says nothing about strength. Direction:
-    theta - bearing miss. Each correction is scaled by the part's gain and clipped to its maximum.
+    The part's command u (strength: log swing speed; direction: yaw in degrees) should drive its
+    miss e (strength: log(d_rolled / d_goal); direction: the bearing miss) to 0; e rises with u.
+    "proportional" assumes the nominal response de/du (2 for strength, as roll distance grows with
+    speed squared; 1 for direction): u_d = u - gain e / slope, the thesis's reading. "secant"
+    measures the slope from the last two putts of the same situation, falling back to the nominal
+    one when that measurement is not informative.
+    """
+
+    SLOPE_RANGE = (0.2, 20.0)  # a measured slope outside these multiples of the nominal one is not trusted
+
+    def __init__(self, config: PartConfig, *, nominal_slope: float, max_step: float):
+        self.config = config
+        self.nominal_slope = nominal_slope
+        self.max_step = max_step
+        self.previous: list | None = None  # [situation, u, e] of the last informative putt
+
+    def _slope(self, situation: list, u: float, e: float) -> float:
+        if self.config.correction != "secant" or self.previous is None or self.previous[0] != situation:
+            return self.nominal_slope
+        _, u_prev, e_prev = self.previous
+        if abs(u - u_prev) < 1e-9:
+            return self.nominal_slope
+        measured = (e - e_prev) / (u - u_prev)
+        low, high = (k * self.nominal_slope for k in self.SLOPE_RANGE)
+        return measured if low <= measured <= high else self.nominal_slope
+
+    def desired(self, situation: list, u: float, e: float | None) -> float:
+        """Desired u; e None means this putt says nothing about this part, so u is kept."""
+        if e is None:
+            return u
+        step = self.config.correction_gain * e / self._slope(situation, u, e)
+        self.previous = [situation, u, e]
+        return u - float(np.clip(step, -self.max_step, self.max_step))
+
+
+def part_misses(*, stop_reason: str, putt_length_m: float, rolled_along_m: float, miss_bearing_deg: float,
+                aim_past_hole_m: float) -> dict[str, float | None]:
+    """Each part's miss e (see MissCorrector); None where the putt is not informative for a part.
+
+    A holed putt has no miss. A ball that ran off the side of the green short of the hole says
+    nothing about strength. The strength goal is the putt length plus aim_past_hole_m.
     """
     if stop_reason == "holed":
-        return {"strength": swing_radps, "direction": direction_deg}
+        return {"strength": 0.0, "direction": 0.0}
     rolled = max(rolled_along_m, MIN_ROLL_FRACTION * putt_length_m)
     informative = stop_reason != "off_green" or rolled > putt_length_m
-    log_ratio = 0.5 * np.log(putt_length_m / rolled) if informative else 0.0
-    limit = np.log1p(strength.max_correction)
-    ratio = float(np.exp(np.clip(strength.correction_gain * log_ratio, -limit, limit)))
-    turn = float(np.clip(direction.correction_gain * miss_bearing_deg, -direction.max_correction,
-                         direction.max_correction))
-    return {"strength": swing_radps * ratio, "direction": direction_deg - turn}
+    strength = float(np.log(rolled / (putt_length_m + aim_past_hole_m))) if informative else None
+    return {"strength": strength, "direction": float(miss_bearing_deg)}
 
 
 class PuttingAgent:
@@ -158,6 +194,11 @@ class PuttingAgent:
         self.rng = rng
         self.parts = {name: AgentPart(name, getattr(preset, name), preset.fql, command_limits[name])
                       for name in ("strength", "direction")}
+        self.correctors = {
+            "strength": MissCorrector(preset.strength, nominal_slope=2.0,
+                                      max_step=float(np.log1p(preset.strength.max_correction))),
+            "direction": MissCorrector(preset.direction, nominal_slope=1.0, max_step=preset.direction.max_correction),
+        }
 
     def act(self, states, *, explore: bool = True) -> dict[str, PartDecision]:
         """Each part's decision and motor command for observed states s1..s5."""
@@ -168,11 +209,16 @@ class PuttingAgent:
               rolled_along_m: float, miss_bearing_deg: float) -> dict[str, float]:
         """Update every part after a putt; returns the desired commands it learned toward."""
         states = np.asarray(states, dtype=float)
-        last = {name: part._last for name, part in self.parts.items()}
-        desired = desired_commands(swing_radps=last["strength"].command, direction_deg=last["direction"].command,
-                                   stop_reason=stop_reason, putt_length_m=putt_length_m,
-                                   rolled_along_m=rolled_along_m, miss_bearing_deg=miss_bearing_deg,
-                                   strength=self.preset.strength, direction=self.preset.direction)
+        situation = states.tolist()
+        misses = part_misses(stop_reason=stop_reason, putt_length_m=putt_length_m, rolled_along_m=rolled_along_m,
+                             miss_bearing_deg=miss_bearing_deg, aim_past_hole_m=self.preset.strength.aim_past_hole_m)
+        swing = self.parts["strength"]._last.command
+        desired = {
+            "strength": float(np.exp(self.correctors["strength"].desired(situation, np.log(swing),
+                                                                         misses["strength"]))),
+            "direction": self.correctors["direction"].desired(situation, self.parts["direction"]._last.command,
+                                                              misses["direction"]),
+        }
         for name, part in self.parts.items():
             part.learn(rewards[name], states, stop_reason == "holed", desired[name])
         return desired
@@ -184,7 +230,8 @@ class PuttingAgent:
     # -- persistence (controllers.persistence: plain arrays + JSON, never pickle) ---------------
     def state_dict(self) -> dict:
         state = {"version": STATE_VERSION, "preset": json.dumps(self.preset.to_dict()),
-                 "rng_state": json.dumps(self.rng.bit_generator.state)}
+                 "rng_state": json.dumps(self.rng.bit_generator.state),
+                 "correctors": json.dumps({name: c.previous for name, c in self.correctors.items()})}
         for name, part in self.parts.items():
             state.update({f"{name}.{k}": v for k, v in part.state_dict().items()})
         return state
@@ -199,6 +246,8 @@ class PuttingAgent:
             except (KeyError, ValueError) as error:
                 raise ValueError(f"learned {name} part does not fit preset {self.preset.name!r}: {error}") from None
         self.rng.bit_generator.state = json.loads(state["rng_state"])
+        for name, previous in json.loads(state["correctors"]).items():
+            self.correctors[name].previous = previous
 
     def save(self, path) -> None:
         persistence.save_state(path, self.state_dict(), kind=self.KIND)
