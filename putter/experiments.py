@@ -90,16 +90,16 @@ def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None
             "hill_height": round(float(env.states[2]), 4), "seconds": round(time.perf_counter() - start, 2)}
 
 
-def finished_seeds(csv_path: Path) -> set[int]:
-    if not csv_path.exists():
-        return set()
-    with open(csv_path, newline="") as f:
-        return {int(row["seed"]) for row in csv.DictReader(f) if row.get("seed", "").strip()}
-
-
 def read_runs(csv_path: Path) -> list[dict]:
+    """The complete rows of runs.csv; a line cut short by a kill mid-write is ignored (its run is redone)."""
+    if not csv_path.exists():
+        return []
     with open(csv_path, newline="") as f:
-        return list(csv.DictReader(f))
+        return [row for row in csv.DictReader(f) if None not in row and None not in row.values() and row["seconds"]]
+
+
+def finished_seeds(csv_path: Path) -> set[int]:
+    return {int(row["seed"]) for row in read_runs(csv_path)}
 
 
 def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path, first_seed: int = 0,
@@ -109,6 +109,9 @@ def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path
     csv_path = out / "runs.csv"
     todo = [s for s in range(first_seed, first_seed + runs) if s not in finished_seeds(csv_path)]
     new_file = not csv_path.exists() or csv_path.stat().st_size == 0
+    if not new_file and not csv_path.read_bytes().endswith(b"\n"):
+        with open(csv_path, "a") as f:
+            f.write("\n")  # end a line cut short by a kill; read_runs ignores it
     with open(csv_path, "a", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=RUN_COLUMNS)
         if new_file:

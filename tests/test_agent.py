@@ -1,0 +1,126 @@
+"""The integrated putting agent and its presets, without MuJoCo."""
+
+import numpy as np
+import pytest
+
+from controllers.presets import PRESETS_DIR, PresetError, load_preset
+from controllers.putting_agent import MissCorrector, PuttingAgent, part_misses
+
+LIMITS = {"strength": (0.1, 5.0), "direction": (-180.0, 180.0)}
+TABLE3_STATE = np.array([51.4, 0.5, 0.195, 122.85, -0.61])  # THESIS.md §1
+
+
+def agent(name="thesis_2x2_3words", seed=0):
+    return PuttingAgent(load_preset(name), np.random.default_rng(seed), command_limits=LIMITS)
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in PRESETS_DIR.glob("*.toml")))
+def test_every_bundled_preset_loads_and_acts(name):
+    decisions = agent(name).act(TABLE3_STATE)
+    assert set(decisions) == {"strength", "direction"}
+    for part, decision in decisions.items():
+        assert LIMITS[part][0] <= decision.command <= LIMITS[part][1]
+        assert decision.truth_values.shape == (45,)
+        assert decision.truth_values.sum() == pytest.approx(1.0)
+
+
+def test_one_by_one_decisions_are_the_observed_distance_and_direction():
+    """With one singleton at each rule's own word centre, the strong partition gives back the state."""
+    decisions = agent("thesis_1x1").act(TABLE3_STATE)
+    assert decisions["strength"].decision == pytest.approx(5.14)  # 51.4 dm in metres
+    assert decisions["direction"].decision == pytest.approx(122.85)
+    # The ANFIS starts as the preset's prior: swing = 0.2 rad/s per metre + 0.75; yaw = decision.
+    assert decisions["strength"].command == pytest.approx(0.2 * 5.14 + 0.75, rel=1e-6)
+    assert decisions["direction"].command == pytest.approx(122.85, rel=1e-6)
+
+
+def test_fql_alone_commands_are_its_singletons_mixed():
+    decisions = agent("thesis_fql30").act(TABLE3_STATE)
+    preset = load_preset("thesis_fql30")
+    assert min(preset.strength.singletons) <= decisions["strength"].command <= max(preset.strength.singletons)
+    assert decisions["strength"].command == decisions["strength"].decision
+
+
+def test_part_misses():
+    # A 4 m putt that rolled 1 m: strength miss log(1/4); 10 deg left.
+    misses = part_misses(stop_reason="at_rest", putt_length_m=4.0, rolled_along_m=1.0, miss_bearing_deg=10.0,
+                         aim_past_hole_m=0.0)
+    assert misses == {"strength": pytest.approx(np.log(0.25)), "direction": 10.0}
+    # Off the side of the green, short: nothing about strength.
+    misses = part_misses(stop_reason="off_green", putt_length_m=4.0, rolled_along_m=2.0, miss_bearing_deg=30.0,
+                         aim_past_hole_m=0.4)
+    assert misses["strength"] is None
+    assert part_misses(stop_reason="holed", putt_length_m=4.0, rolled_along_m=4.0, miss_bearing_deg=0.0,
+                       aim_past_hole_m=0.4) == {"strength": 0.0, "direction": 0.0}
+
+
+def test_proportional_correction_is_the_thesis_reading():
+    preset = load_preset("thesis_2x2_3words")
+    strength = MissCorrector(preset.strength, nominal_slope=2.0, max_step=np.log1p(preset.strength.max_correction))
+    # Rolled 1 m of 4 m: v_d = v sqrt(4/1) = 2 v, clipped to a factor 1.5.
+    assert np.exp(strength.desired([0], np.log(1.0), np.log(0.25))) == pytest.approx(1.5)
+    # Rolled 3.24 m of 4 m: v_d = v sqrt(4/3.24) = v / 0.9.
+    assert np.exp(strength.desired([0], np.log(0.9), np.log(3.24 / 4))) == pytest.approx(1.0)
+    direction = MissCorrector(preset.direction, nominal_slope=1.0, max_step=20.0)
+    assert direction.desired([0], 100.0, 5.0) == pytest.approx(95.0)  # ball 5 deg left: aim 5 deg right
+    assert direction.desired([0], 100.0, None) == 100.0
+
+
+def test_secant_correction_measures_the_slope():
+    preset = load_preset("tuned")
+    direction = MissCorrector(preset.direction, nominal_slope=1.0, max_step=20.0)
+    # A hill triples the effect of the aim: e = 3 (u - 100).
+    assert direction.desired([1], 104.0, 12.0) == pytest.approx(92.0)  # first putt: nominal slope 1
+    assert direction.desired([1], 92.0, -24.0) == pytest.approx(100.0)  # secant slope 3 lands on the root
+    # A new situation forgets the old slope.
+    assert direction.desired([2], 104.0, 12.0) == pytest.approx(92.0)
+
+
+def test_save_and_load_restore_decisions_exactly(tmp_path):
+    """Learned q, ANFIS, corrector memory and random state survive a file round trip."""
+    trained = agent("thesis_2x2_3words", seed=3)
+    for putt in range(5):
+        trained.act(TABLE3_STATE)
+        trained.learn(TABLE3_STATE, rewards={"strength": -0.3, "direction": -0.6}, stop_reason="at_rest",
+                      putt_length_m=5.14, rolled_along_m=4.0 + 0.1 * putt, miss_bearing_deg=3.0 - putt)
+    trained.save(tmp_path / "learned.npz")
+    restored = agent("thesis_2x2_3words", seed=99)
+    restored.load(tmp_path / "learned.npz")
+    for _ in range(5):
+        a, b = trained.act(TABLE3_STATE), restored.act(TABLE3_STATE)
+        assert {k: (d.decision, d.command) for k, d in a.items()} == {k: (d.decision, d.command) for k, d in b.items()}
+        for learner in (trained, restored):
+            learner.learn(TABLE3_STATE, rewards={"strength": -0.1, "direction": -0.2}, stop_reason="at_rest",
+                          putt_length_m=5.14, rolled_along_m=5.0, miss_bearing_deg=1.0)
+
+
+def test_learned_file_for_another_preset_is_refused(tmp_path):
+    agent("thesis_2x2_3words").save(tmp_path / "learned.npz")
+    with pytest.raises(ValueError, match="does not fit preset"):
+        agent("thesis_2x2_5words").load(tmp_path / "learned.npz")
+
+
+BASE = (PRESETS_DIR / "thesis_2x2_3words.toml").read_text()
+
+
+@pytest.mark.parametrize("edit, field", [
+    (lambda s: s.replace("epsilon = 0.01", "epsilon = 0.01\nepsilonn = 0.2"), "fql.epsilonn"),
+    (lambda s: s.replace("learning_rate = 0.1   # beta", 'learning_rate = "fast"   # beta'), "fql.learning_rate"),
+    (lambda s: s.replace('singleton_mode = "relative"   # multipliers', 'singleton_mode = "weird"   # multipliers'),
+     "strength.singleton_mode"),
+    (lambda s: s.replace("dead_zone = 0.02\n", ""), "reward.dead_zone"),
+    (lambda s: s.replace("words = 3", "words = 3.5", 1), "strength.anfis.words"),
+    (lambda s: s + "\n[strength", "toml"),
+])
+def test_bad_preset_names_the_file_and_the_field(tmp_path, edit, field):
+    path = tmp_path / "bad.toml"
+    path.write_text(edit(BASE))
+    with pytest.raises(PresetError) as error:
+        load_preset(path)
+    message = str(error.value)
+    assert message.startswith(f"{path}: {field}") and "\n" not in message
+
+
+def test_missing_preset_file():
+    with pytest.raises(PresetError, match="no_such_preset: preset: neither a bundled preset"):
+        load_preset("no_such_preset")

@@ -1,0 +1,110 @@
+"""Training with the thesis's protocol, learned files, and resumable experiments."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from controllers.presets import load_preset
+from putter.cli import main
+from putter.experiments import EXPERIMENTS, RUN_COLUMNS, run_experiment
+from putter.greens import load_green, resolve_green
+from putter.training import train_to_directory
+from tests.conftest import flat_green
+
+THESIS_PUTT_BUDGET = 1000
+
+
+def test_agent_holes_out_on_single_hill_within_the_thesis_budget(tmp_path):
+    green = load_green(resolve_green("single_hill"))
+    result = train_to_directory(green, load_preset("thesis_2x2_3words"), seed=0, episodes=2,
+                                max_putts=THESIS_PUTT_BUDGET, out=tmp_path)
+    assert result.holed_per_episode[0]
+    assert result.first_episode_putts < THESIS_PUTT_BUDGET
+    records = [json.loads(line) for line in (tmp_path / "putts.jsonl").read_text().splitlines()]
+    assert len(records) == result.total_putts
+    assert records[result.first_episode_putts - 1]["outcome"]["stop_reason"] == "holed"
+    assert json.loads((tmp_path / "summary.json").read_text())["putts_per_episode"] == result.putts_per_episode
+    config = json.loads((tmp_path / "config.json").read_text())
+    assert config["preset"]["name"] == "thesis_2x2_3words" and config["seed"] == 0
+
+
+def test_save_load_continue_gives_the_same_decisions_as_uninterrupted_training(tmp_path):
+    green, preset = flat_green(start_m=(2.5, 1.0), hole_m=(2.0, 3.5)), load_preset("thesis_2x2_3words")
+    train_to_directory(green, preset, seed=5, episodes=2, max_putts=60, out=tmp_path / "straight")
+    train_to_directory(green, preset, seed=5, episodes=1, max_putts=60, out=tmp_path / "first",
+                       save=tmp_path / "learned.npz")
+    train_to_directory(green, preset, seed=123, episodes=1, max_putts=60, out=tmp_path / "second",
+                       load=tmp_path / "learned.npz")
+
+    def decisions(run, episode):
+        lines = (tmp_path / run / "putts.jsonl").read_text().splitlines()
+        return [(r["decisions"], r["outcome"]) for r in map(json.loads, lines) if r["episode"] == episode]
+
+    straight = decisions("straight", 2)
+    assert straight and decisions("second", 1) == straight
+
+
+def test_experiment_appends_each_run_and_resumes_without_redoing(tmp_path, monkeypatch):
+    experiment = EXPERIMENTS["table5"]
+    options = {"preset_name": "tuned", "episodes": 1, "max_putts": 40}
+    rows = run_experiment(experiment, runs=2, workers=1, out=tmp_path, **options)
+    assert [int(r["seed"]) for r in rows] == [0, 1]
+
+    import putter.experiments as experiments
+
+    done = []
+    real_run_one = experiments.run_one
+    monkeypatch.setattr(experiments, "run_one", lambda exp, seed, **kw: done.append(seed) or real_run_one(exp, seed, **kw))
+    rows = run_experiment(experiment, runs=3, workers=1, out=tmp_path, **options)
+    assert done == [2]
+    assert [int(r["seed"]) for r in rows] == [0, 1, 2]
+    with open(tmp_path / "runs.csv", newline="") as f:
+        assert tuple(csv.DictReader(f).fieldnames) == RUN_COLUMNS
+
+
+def test_killed_experiment_resumes_and_loses_no_run(tmp_path):
+    out = tmp_path / "exp"
+    command = [sys.executable, "-m", "putter.cli", "experiment", "table5", "--preset", "tuned", "--runs", "4",
+               "--workers", "1", "--episodes", "1", "--max-putts", "40", "--out", str(out)]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    csv_path = out / "runs.csv"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (not csv_path.exists() or len(csv_path.read_text().splitlines()) < 3):
+        time.sleep(0.1)
+    process.send_signal(signal.SIGINT)
+    process.wait(timeout=60)
+    finished = len(csv_path.read_text().splitlines()) - 1
+    assert 2 <= finished < 4, "the kill should land mid-experiment"
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL, env={**os.environ})
+    with open(csv_path, newline="") as f:
+        seeds = [int(row["seed"]) for row in csv.DictReader(f)]
+    assert sorted(seeds) == [0, 1, 2, 3]
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["train", "--green", "flat", "--preset", "missing_preset", "--seed", "0"], "missing_preset: preset"),
+    (["train", "--green", "flat", "--preset", "tuned", "--seed", "0", "--load", "nope.npz"], "--load: nope.npz"),
+    (["train", "--green", "flat", "--preset", "tuned", "--seed", "0", "--save", "x.pkl"], "--save: x.pkl"),
+    (["experiment", "table99", "--runs", "1", "--out", "runs/x"], "experiment: 'table99'"),
+])
+def test_bad_training_input_is_one_line_and_exit_2(argv, field, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert field in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_a_line_cut_short_by_a_kill_is_redone(tmp_path):
+    experiment = EXPERIMENTS["table5"]
+    options = {"preset_name": "tuned", "episodes": 1, "max_putts": 40}
+    run_experiment(experiment, runs=1, workers=1, out=tmp_path, **options)
+    with open(tmp_path / "runs.csv", "a") as f:
+        f.write("1,3,3,1")  # the start of seed 1's row, then the process died
+    rows = run_experiment(experiment, runs=2, workers=1, out=tmp_path, **options)
+    assert [int(r["seed"]) for r in rows] == [0, 1]
