@@ -115,12 +115,13 @@ def _cmd_train(args) -> None:
     save = _writable_path("--save", args.save, suffix=".npz")
     out = _writable_path("--out", args.out or f"runs/train_{green.name}_{preset.name}_seed{args.seed}")
     recorder = open_recorder(args, application_id="putter_train")
-    try:
+    if recorder is None:
         result = train_to_directory(green, preset, seed=args.seed, episodes=args.episodes,
-                                    max_putts=args.max_putts, out=out, load=load, save=save, recorder=recorder)
-    finally:
-        if recorder is not None:
-            recorder.close()
+                                    max_putts=args.max_putts, out=out, load=load, save=save)
+    else:
+        with recorder:  # a failed run closes the stream at once instead of serving on
+            result = train_to_directory(green, preset, seed=args.seed, episodes=args.episodes,
+                                        max_putts=args.max_putts, out=out, load=load, save=save, recorder=recorder)
     print(f"putts per episode: {' '.join(map(str, result.putts_per_episode))}")
     print(f"first hole-in-one in episode {result.holed_in_episode} after {result.putts_before_first_hole} putts"
           if result.holed_in_episode else "no hole-in-one")
@@ -135,7 +136,18 @@ def _cmd_experiment(args) -> None:
         raise UsageError(f"experiment: {args.name!r} is not one of {', '.join(EXPERIMENTS)}")
     if args.runs < 1 or args.workers < 1:
         raise UsageError(f"--runs and --workers: must be >= 1, got {args.runs} and {args.workers}")
-    run_experiment_command(args, _writable_path("--out", args.out))
+    for flag, value in (("--rerun-connect", args.rerun_connect), ("--rerun-serve", args.rerun_serve)):
+        if value is not None:
+            raise UsageError(f"{flag}: experiments record one file per run; use --rerun PATH.rrd")
+    out = _writable_path("--out", args.out)
+    if args.rerun is not None:
+        from putter.recording import check_rrd_path
+
+        out.mkdir(parents=True, exist_ok=True)  # the recordings usually live inside --out
+        check_rrd_path(args.rerun)
+    elif args.rerun_every is not None:
+        raise UsageError("--rerun-every: needs --rerun PATH.rrd")
+    run_experiment_command(args, out)
 
 
 def _cmd_replay(args) -> None:
@@ -190,6 +202,7 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--episodes", type=int, default=None)
     experiment.add_argument("--max-putts", type=int, default=None)
     experiment.add_argument("--first-seed", type=int, default=0)
+    add_recording_arguments(experiment)
     experiment.set_defaults(func=_cmd_experiment)
 
     replay = sub.add_parser("replay", help="open a Rerun recording (.rrd) in the viewer, or summarise it")

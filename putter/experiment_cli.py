@@ -22,7 +22,8 @@ def _progress(total: int):
 def run_experiment_command(args, out: Path) -> None:
     experiment = EXPERIMENTS[args.name]
     preset = load_preset(args.preset or experiment.preset)  # a bad preset fails before any run
-    options = {"preset_name": args.preset, "episodes": args.episodes, "max_putts": args.max_putts}
+    options = {"preset_name": args.preset, "episodes": args.episodes, "max_putts": args.max_putts,
+               "rerun_path": args.rerun, "rerun_every": args.rerun_every or 1}
     out.mkdir(parents=True, exist_ok=True)
     config = {"experiment": experiment.name, "runs": args.runs, "workers": args.workers,
               "first_seed": args.first_seed, **options, "preset": preset.to_dict()}
@@ -40,7 +41,7 @@ def run_experiment_command(args, out: Path) -> None:
             bar.close()
         summaries[variant] = write_summary(target, experiment, rows)
         if not variant:
-            make_figures(experiment, rows, target, **options)
+            make_figures(experiment, rows, target, preset_name=args.preset, max_putts=args.max_putts)
         print(format_table(experiment, summarise(rows)) if not variant
               else f"{variant}: first-episode putts {summarise(rows)}")
     if experiment.pretrain_greens:

@@ -60,19 +60,36 @@ def random_green_for(seed: int, index: int = 0):
     return make_random_green(np.random.default_rng([seed, index]), name=f"random_{seed}_{index}")
 
 
-def train_on(green, preset, agent_seed: int, *, episodes: int, max_putts: int, agent=None, putt_log=None):
+def train_on(green, preset, agent_seed: int, *, episodes: int, max_putts: int, agent=None, putt_log=None,
+             recorder=None):
     simulator = PuttSimulator(green)
     env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
     agent = agent or make_agent(preset, simulator, agent_seed)
-    return run_training(env, agent, episodes=episodes, putt_log=putt_log), agent, env
+    if recorder is not None:
+        recorder.log_green(green, simulator.scene)
+    return run_training(env, agent, episodes=episodes, putt_log=putt_log, recorder=recorder), agent, env
+
+
+def run_recording_path(rerun_path: str | Path, seed: int) -> Path:
+    """One recording per run: runs/x/putts.rrd -> runs/x/putts.seed17.rrd."""
+    path = Path(rerun_path)
+    return path.with_name(f"{path.stem}.seed{seed}.rrd")
 
 
 def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None, learned: bool = True,
-            episodes: int | None = None, max_putts: int | None = None) -> dict:
-    """One run; returns its runs.csv row."""
+            episodes: int | None = None, max_putts: int | None = None, rerun_path: str | None = None,
+            rerun_every: int = 1) -> dict:
+    """One run; returns its runs.csv row. With `rerun_path` the measured training is recorded to its
+    own file (run_recording_path), one putt in `rerun_every` plus every hole-in-one."""
     import time
 
     start = time.perf_counter()
+    recorder = None
+    if rerun_path is not None:
+        from putter.recording import Recorder
+
+        recorder = Recorder.open(rrd=run_recording_path(rerun_path, seed), every=rerun_every,
+                                 application_id=f"putter_{experiment.name}", recording_name=f"seed {seed}")
     preset = load_preset(preset_name or experiment.preset)
     episodes = episodes or experiment.episodes
     max_putts = max_putts or experiment.max_putts
@@ -82,7 +99,10 @@ def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None
             _, agent, _ = train_on(random_green_for(seed, index), preset, seed, episodes=1, max_putts=max_putts,
                                    agent=agent)
     green = load_green(resolve_green(experiment.green)) if experiment.green else random_green_for(seed)
-    result, _, env = train_on(green, preset, seed, episodes=episodes, max_putts=max_putts, agent=agent)
+    result, _, env = train_on(green, preset, seed, episodes=episodes, max_putts=max_putts, agent=agent,
+                              recorder=recorder)
+    if recorder is not None:
+        recorder.close()
     return {"seed": seed, "first_episode_putts": result.first_episode_putts, "total_putts": result.total_putts,
             "holed_in_episode": result.holed_in_episode or "", "putts_before_first_hole":
                 result.putts_before_first_hole or "", "putts_per_episode": ";".join(map(str, result.putts_per_episode)),

@@ -103,7 +103,7 @@ def run_training(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_lo
         putts_per_episode.append(putts)
         holed_per_episode.append(bool(env.last_result.holed))
         if recorder is not None:
-            recorder.log_episode_end(putt_index, episode=episode, putts=putts)
+            recorder.log_episode_end(putt_index - 1, episode=episode, putts=putts)  # on the episode's last putt
         agent.end_episode()
         bar.total -= env.max_putts - putts
     bar.close()

@@ -108,3 +108,10 @@ def test_a_line_cut_short_by_a_kill_is_redone(tmp_path):
         f.write("1,3,3,1")  # the start of seed 1's row, then the process died
     rows = run_experiment(experiment, runs=2, workers=1, out=tmp_path, **options)
     assert [int(r["seed"]) for r in rows] == [0, 1]
+
+
+def test_experiment_records_one_rrd_per_run(tmp_path):
+    out = tmp_path / "exp"
+    assert main(["experiment", "table5", "--preset", "tuned", "--runs", "2", "--episodes", "1", "--max-putts", "30",
+                 "--out", str(out), "--rerun", str(out / "putts.rrd"), "--rerun-every", "5"]) == 0
+    assert sorted(p.name for p in out.glob("*.rrd")) == ["putts.seed0.rrd", "putts.seed1.rrd"]
