@@ -56,6 +56,7 @@ class PuttResult:
     ball_quats_wxyz: np.ndarray  # (N, 4)
     arm_positions_m: np.ndarray  # (N, 2, 3): yaw base and arm bodies
     arm_quats_wxyz: np.ndarray  # (N, 2, 4)
+    step_counts: dict  # mj_step calls per phase: stroke (1 ms), strike (strike timestep), roll
 
     @property
     def holed(self) -> bool:
@@ -200,12 +201,14 @@ class PuttSimulator:
         chunk_rad = 2.0 * d.ctrl[s.swing_actuator] * sample_s
         while d.qpos[s.swing_qpos] + chunk_rad < -STRIKE_ZONE_RAD:
             mujoco.mj_step(m, d, SAMPLE_STEPS)
+            samples.steps["stroke"] += SAMPLE_STEPS
             self._check_health()
             samples.take()
         m.opt.timestep = s.strike_timestep_s
         touched, last_sample_s = False, d.time
         while True:
             mujoco.mj_step(m, d)
+            samples.steps["strike"] += 1
             self._check_health()  # MuJoCo resets the data on a warning, so check every step here
             touching = self._head_touches_ball()
             touched |= touching
@@ -229,6 +232,7 @@ class PuttSimulator:
         still = 0
         while True:
             mujoco.mj_step(m, d, SAMPLE_STEPS)
+            samples.steps["roll"] += SAMPLE_STEPS
             self._check_health()
             samples.take()
             pos = d.qpos[s.ball_qpos][:3]
@@ -288,6 +292,7 @@ class _Samples:
     def __init__(self, sim: PuttSimulator):
         self._data, self._ball, self._arm = sim.data, sim.scene.ball_qpos, sim._arm_bodies
         self._rows: list[tuple] = []
+        self.steps = {"stroke": 0, "strike": 0, "roll": 0}  # mj_step calls per phase
         self.take()
 
     def take(self) -> None:
@@ -298,4 +303,5 @@ class _Samples:
         times, ball, arm_pos, arm_quat = zip(*self._rows)
         ball = np.array(ball)
         return {"times_s": np.array(times), "ball_positions_m": ball[:, :3], "ball_quats_wxyz": ball[:, 3:],
-                "arm_positions_m": np.array(arm_pos), "arm_quats_wxyz": np.array(arm_quat)}
+                "arm_positions_m": np.array(arm_pos), "arm_quats_wxyz": np.array(arm_quat),
+                "step_counts": dict(self.steps)}

@@ -3,9 +3,10 @@
     python scripts/bench_putts.py [--green single_hill] [--repeats 3] [--no-recording]
         [--rerun-keep PATH.rrd] [--long N [--long-rate 40]]
 
-The raw rate replays the same number of steps per putt with a bare
-`mujoco.mj_step(model, data, n)` call (no checks, no sampling); the ratio
-"raw / ours" is the overhead of the putt loop. Reports medians over repeats.
+The raw rate replays the same physics steps per putt (the stroke at 1 ms, the strike at the
+scene's strike timestep, the roll with its integrator) as bare `mujoco.mj_step(model, data, n)`
+calls, with no checks and no sampling; the ratio "putt loop / raw" is the overhead of the putt
+loop. Reports medians over repeats.
 
 Then the cost of recording (putter/recording.py): the same putts, each logged with
 `Recorder.log_putt` to an .rrd file, at full rate and with --rerun-every 10; the time includes
@@ -53,7 +54,7 @@ def time_putts(sim: PuttSimulator, putts) -> tuple[float, list[int]]:
     start = time.perf_counter()
     for swing, direction in putts:
         result = sim.putt(swing, direction)
-        steps.append(int(round(result.sim_time_s / sim.model.opt.timestep)))
+        steps.append(result.step_counts)
     return time.perf_counter() - start, steps
 
 
@@ -82,13 +83,17 @@ def time_recorded(sim: PuttSimulator, putts, path: Path, every: int) -> tuple[fl
     return end - start, static_bytes, path.stat().st_size, recorder.putts_recorded, in_recorder
 
 
-def time_raw(sim: PuttSimulator, steps: list[int]) -> float:
-    data = mujoco.MjData(sim.model)
+def time_raw(sim: PuttSimulator, steps: list[dict]) -> float:
+    """The same physics steps as the putts (per phase: integrator and timestep), with no checks."""
+    model, data, scene = sim.model, sim.data, sim.scene
     start = time.perf_counter()
-    for n in steps:
-        mujoco.mj_resetData(sim.model, data)
+    for counts in steps:
         sim._reset(1.0, 90.0)  # same start state as a putt, then bare stepping
-        mujoco.mj_step(sim.model, sim.data, n)
+        mujoco.mj_step(model, data, counts["stroke"])
+        model.opt.timestep = scene.strike_timestep_s
+        mujoco.mj_step(model, data, counts["strike"])
+        model.opt.timestep, model.opt.integrator = scene.timestep_s, scene.roll_integrator
+        mujoco.mj_step(model, data, counts["roll"])
     return time.perf_counter() - start
 
 
@@ -108,7 +113,7 @@ def main() -> None:
         seconds, steps = time_putts(sim, putts)
         ours.append(seconds)
         raw.append(time_raw(sim, steps))
-    total_steps = sum(steps)
+    total_steps = sum(sum(c.values()) for c in steps)
     ours_s, raw_s = statistics.median(ours), statistics.median(raw)
     print(f"green {args.green}: {len(putts)} putts, {total_steps} steps ({total_steps / len(putts):.0f} per putt)")
     print(f"putt loop : {len(putts) / ours_s:7.1f} putts/s  {ours_s / len(putts) * 1e3:6.2f} ms/putt  "
