@@ -74,7 +74,7 @@ class PartConfig:
     singleton_mode: str
     correction_gain: float
     max_correction: float
-    anfis: ANFISConfig | None
+    anfis: ANFISConfig | None = None
     correction: str = "proportional"
     aim_past_hole_m: float = 0.0
 
@@ -155,50 +155,17 @@ def load_preset(name_or_path: str | Path) -> Preset:
             return value
         return check
 
-    def part(value, field):
-        if not isinstance(value, dict):
-            raise PresetError(f"{where}: {field}: expected a table")
-        anfis = value.get("anfis")
-        if anfis is not None and not isinstance(anfis, dict):
-            raise PresetError(f"{where}: {field}.anfis: expected a table")
-        body = {k: v for k, v in value.items() if k != "anfis"}
-        config = _take(body, _PartBody, where, f"{field}.",
-                       {"singletons": numbers, "singleton_mode": choice(SINGLETON_MODES),
-                        "correction": choice(CORRECTIONS)})
-        anfis_config = None if anfis is None else _take(
-            anfis, ANFISConfig, where, f"{field}.anfis.",
-            {"input_range": lambda v, f: numbers(v, f, count=2), "mode": choice(ANFIS_MODES)})
-        return PartConfig(anfis=anfis_config, **dataclasses.asdict(config))
-
-    def table_of(cls):
+    def table_of(cls, converters=None):
         def build(value, field):
             if not isinstance(value, dict):
                 raise PresetError(f"{where}: {field}: expected a table")
-            return _take(value, cls, where, f"{field}.")
+            return _take(value, cls, where, f"{field}.", converters)
         return build
 
-    preset = _take(table, _PresetBody, where, "",
+    anfis = table_of(ANFISConfig, {"input_range": lambda v, f: numbers(v, f, count=2), "mode": choice(ANFIS_MODES)})
+    part = table_of(PartConfig, {"singletons": numbers, "singleton_mode": choice(SINGLETON_MODES),
+                                 "correction": choice(CORRECTIONS), "anfis": anfis})
+    preset = _take(table, Preset, where, "",
                    {"fql": table_of(FQLConfig), "reward": table_of(RewardConfig), "strength": part,
                     "direction": part})
-    return Preset(name=preset.name, description=preset.description, fql=preset.fql, reward=preset.reward,
-                  strength=preset.strength, direction=preset.direction, source=where)
-
-
-@dataclasses.dataclass(frozen=True)
-class _PartBody:
-    singletons: tuple
-    singleton_mode: str
-    correction_gain: float
-    max_correction: float
-    correction: str = "proportional"
-    aim_past_hole_m: float = 0.0
-
-
-@dataclasses.dataclass(frozen=True)
-class _PresetBody:
-    name: str
-    description: str
-    fql: object
-    reward: object
-    strength: object
-    direction: object
+    return dataclasses.replace(preset, source=where)
