@@ -1,7 +1,6 @@
 """Physics checked against physical facts: stimpmeter, cup capture, straight rolls, the arm."""
 
-import dataclasses
-
+import mujoco
 import numpy as np
 import pytest
 
@@ -57,16 +56,12 @@ def test_fast_ball_skips_or_lips_out(short_flat_sim, offset_m):
 
 
 def test_ball_in_the_cup_stays_there(short_flat_sim):
-    result = arrive_at_cup(short_flat_sim, 0.6, 0.0)
-    assert result.holed
     sim = short_flat_sim
-    still = dataclasses.replace(result)  # the putt stops on the drop; keep stepping to see it settle
-    import mujoco
-    mujoco.mj_step(sim.model, sim.data, 2000)
+    assert arrive_at_cup(sim, 0.6, 0.0).holed
+    mujoco.mj_step(sim.model, sim.data, 2000)  # the putt stops at the drop; step on for 2 s
     ball = sim.data.qpos[sim.scene.ball_qpos][:3]
     assert np.hypot(*(ball[:2] - np.asarray(sim.green.hole_m))) < CUP_RADIUS_M
     assert ball[2] < sim.scene.rim_height_m - 0.05
-    assert still.stop_reason is StopReason.HOLED
 
 
 def straight_roll_drift_m(sim, bearing_deg, distance_m=3.0):
