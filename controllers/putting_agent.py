@@ -82,7 +82,7 @@ class AgentPart:
                                    (a.prior_slope * self._decision_low + a.prior_intercept - self._command_low)
                                    / self._command_span)
         self._state_index = list(PART_STATES[name])
-        self._last: PartDecision | None = None
+        self.last_decision: PartDecision | None = None
 
     def _local_actions(self, rule_base: RuleBase, config: PartConfig) -> np.ndarray:
         singletons = np.asarray(config.singletons, dtype=float)
@@ -106,8 +106,8 @@ class AgentPart:
         else:
             raw = self._command_low + self._command_span * float(self.anfis.predict(self._anfis_input(decision)))
         command = float(np.clip(raw, *self.command_limits))
-        self._last = PartDecision(float(decision), float(info["q"]), command, info["alpha_norm"])
-        return self._last
+        self.last_decision = PartDecision(float(decision), float(info["q"]), command, info["alpha_norm"])
+        return self.last_decision
 
     def learn(self, reward: float, states: np.ndarray, terminal: bool, desired_command: float) -> None:
         """FQL TD step on the part's reward (Eq. 2.10); ANFIS online step toward the desired command."""
@@ -116,7 +116,7 @@ class AgentPart:
             target = (float(np.clip(desired_command, *self.command_limits)) - self._command_low) / self._command_span
             if self._covariance_reset:
                 self.anfis.reset_covariance()
-            self.anfis.partial_fit(self._anfis_input(self._last.decision), target)
+            self.anfis.partial_fit(self._anfis_input(self.last_decision.decision), target)
 
     def state_dict(self) -> dict:
         state = {f"fql.{k}": v for k, v in self.fql.state_dict().items()}
@@ -212,11 +212,11 @@ class PuttingAgent:
         situation = states.tolist()
         misses = part_misses(stop_reason=stop_reason, putt_length_m=putt_length_m, rolled_along_m=rolled_along_m,
                              miss_bearing_deg=miss_bearing_deg, aim_past_hole_m=self.preset.strength.aim_past_hole_m)
-        swing = self.parts["strength"]._last.command
+        swing = self.parts["strength"].last_decision.command
         desired = {
             "strength": float(np.exp(self.correctors["strength"].desired(situation, np.log(swing),
                                                                          misses["strength"]))),
-            "direction": self.correctors["direction"].desired(situation, self.parts["direction"]._last.command,
+            "direction": self.correctors["direction"].desired(situation, self.parts["direction"].last_decision.command,
                                                               misses["direction"]),
         }
         for name, part in self.parts.items():
