@@ -19,6 +19,17 @@ def _progress(total: int):
     return tqdm(total=total, unit="run", leave=False)
 
 
+def format_baselines(summaries: dict) -> str:
+    """Putts to the first hole-in-one per method, on the same random greens."""
+    lines = [f"{'method':14s}{'runs':>6s}{'holed':>7s}{'min':>6s}{'median':>8s}{'mean':>8s}{'max':>6s}"]
+    for name, summary in summaries.items():
+        ours = summary["ours"]
+        holed = ours["runs"] - ours["never_holed"]
+        lines.append(f"{name:14s}{ours['runs']:6d}{holed:7d}{ours['min']:6d}{ours['median']:8.1f}"
+                     f"{ours['mean']:8.2f}{ours['max']:6d}")
+    return "\n".join(lines) + "\n(putts in the first episode; a run that never holed counts its putt budget)"
+
+
 def run_experiment_command(args, out: Path) -> None:
     experiment = EXPERIMENTS[args.name]
     preset = load_preset(args.preset or experiment.preset)  # a bad preset fails before any run
@@ -29,14 +40,13 @@ def run_experiment_command(args, out: Path) -> None:
               "first_seed": args.first_seed, **options, "preset": preset.to_dict()}
     (out / "config.json").write_text(json.dumps(config, indent=2) + "\n")
 
-    variants = {"with_learned": True, "without_learned": False} if experiment.pretrain_greens else {"": True}
     summaries = {}
-    for variant, learned in variants.items():
+    for variant, variant_options in (experiment.variants or {"": {}}).items():
         target = out / variant if variant else out
         bar = _progress(args.runs)
         rows = run_experiment(experiment, runs=args.runs, workers=args.workers, out=target,
-                              first_seed=args.first_seed, learned=learned,
-                              on_row=(lambda _row: bar.update(1)) if bar else None, **options)
+                              first_seed=args.first_seed, on_row=(lambda _row: bar.update(1)) if bar else None,
+                              **(options | variant_options))
         if bar:
             bar.close()
         summaries[variant] = write_summary(target, experiment, rows)
@@ -44,6 +54,8 @@ def run_experiment_command(args, out: Path) -> None:
             make_figures(experiment, rows, target, preset_name=args.preset, max_putts=args.max_putts)
         print(format_table(experiment, summarise(rows)) if not variant
               else f"{variant}: first-episode putts {summarise(rows)}")
+    if experiment.name == "baselines":
+        print(format_baselines(summaries))
     if experiment.pretrain_greens:
         figures.putts_per_episode({v.replace("_", " ") + " data": s["mean_putts_per_episode"]
                                    for v, s in summaries.items()}, out / "transfer_curve.png",

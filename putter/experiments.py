@@ -39,6 +39,7 @@ class Experiment:
     thesis: dict = dataclasses.field(default_factory=dict)
     pretrain_greens: int = 0  # transfer: random greens learned before the measured green
     green: str | None = None  # a fixed measured green instead of a random one
+    variants: dict = dataclasses.field(default_factory=dict)  # name -> run_one options, each into out/NAME
 
 
 EXPERIMENTS = {
@@ -51,7 +52,12 @@ EXPERIMENTS = {
     "one_by_one": Experiment("one_by_one", "thesis_1x1", "Fig. 4.8: 1 x 1 decision (ANFIS alone adapts)"),
     "transfer": Experiment("transfer", "thesis_2x2_3words", "Fig. 4.10: transfer to the curved two-hill green",
                            pretrain_greens=2, green="two_hills_curved",
-                           thesis={"with_learned_data": 18, "without_best": 872}),
+                           thesis={"with_learned_data": 18, "without_best": 872},
+                           variants={"with_learned": {"learned": True}, "without_learned": {"learned": False}}),
+    "baselines": Experiment("baselines", "tuned", "Baselines: Nelder-Mead and plain FQL beside the integrated agent",
+                            episodes=1, max_putts=300,
+                            variants={"integrated": {}, "nelder_mead": {"method": "nelder_mead"},
+                                      "fql": {"preset_name": "thesis_fql30"}}),
 }
 
 
@@ -78,7 +84,7 @@ def run_recording_path(rerun_path: str | Path, seed: int) -> Path:
 
 def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None, learned: bool = True,
             episodes: int | None = None, max_putts: int | None = None, rerun_path: str | None = None,
-            rerun_every: int = 1) -> dict:
+            rerun_every: int = 1, method: str = "agent") -> dict:
     """One run; returns its runs.csv row. With `rerun_path` the measured training is recorded to its
     own file (run_recording_path), one putt in `rerun_every` plus every hole-in-one."""
     import time
@@ -99,6 +105,8 @@ def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None
             _, agent, _ = train_on(random_green_for(seed, index), preset, seed, episodes=1, max_putts=max_putts,
                                    agent=agent)
     green = load_green(resolve_green(experiment.green)) if experiment.green else random_green_for(seed)
+    if method == "nelder_mead":
+        return nelder_mead_row(seed, green, preset, max_putts=max_putts, started=start)
     result, _, env = train_on(green, preset, seed, episodes=episodes, max_putts=max_putts, agent=agent,
                               recorder=recorder)
     if recorder is not None:
@@ -116,6 +124,21 @@ def read_runs(csv_path: Path) -> list[dict]:
         return []
     with open(csv_path, newline="") as f:
         return [row for row in csv.DictReader(f) if None not in row and None not in row.values() and row["seconds"]]
+
+
+def nelder_mead_row(seed: int, green, preset, *, max_putts: int, started: float) -> dict:
+    """A runs.csv row for the Nelder-Mead baseline (one 'episode': putts until holed)."""
+    import time
+
+    from putter.baselines import nelder_mead_putts
+    from putter.observations import observe
+
+    putts, holed = nelder_mead_putts(PuttSimulator(green), preset, max_putts=max_putts)
+    states = observe(green)
+    return {"seed": seed, "first_episode_putts": putts, "total_putts": putts, "holed_in_episode": 1 if holed else "",
+            "putts_before_first_hole": putts if holed else "", "putts_per_episode": str(putts),
+            "putt_length_m": round(states[0] / 10, 4), "stimp_ft": round(green.stimp_ft, 3),
+            "hill_height": round(float(states[2]), 4), "seconds": round(time.perf_counter() - started, 2)}
 
 
 def finished_seeds(csv_path: Path) -> set[int]:

@@ -115,3 +115,14 @@ def test_experiment_records_one_rrd_per_run(tmp_path):
     assert main(["experiment", "table5", "--preset", "tuned", "--runs", "2", "--episodes", "1", "--max-putts", "30",
                  "--out", str(out), "--rerun", str(out / "putts.rrd"), "--rerun-every", "5"]) == 0
     assert sorted(p.name for p in out.glob("*.rrd")) == ["putts.seed0.rrd", "putts.seed1.rrd"]
+
+
+def test_nelder_mead_baseline_holes_a_short_straight_putt():
+    from putter.baselines import nelder_mead_putts
+    from putter.sim import PuttSimulator
+
+    putts, holed = nelder_mead_putts(PuttSimulator(flat_green(hole_m=(2.3, 2.5))), load_preset("tuned"),
+                                     max_putts=60)
+    assert holed and putts <= 60
+    assert nelder_mead_putts(PuttSimulator(flat_green(hole_m=(2.3, 2.5))), load_preset("tuned"),
+                             max_putts=1) == (1, False)
