@@ -194,7 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     train.set_defaults(func=_cmd_train)
 
     experiment = sub.add_parser("experiment", help="reproduce one of the thesis's results over many seeds")
-    experiment.add_argument("name", help="table4, table5, table6, one_by_one or transfer")
+    experiment.add_argument("name", help="table4, table5, table6, one_by_one, transfer, baselines or generalize")
     experiment.add_argument("--runs", type=int, required=True)
     experiment.add_argument("--workers", type=int, default=1)
     experiment.add_argument("--out", required=True, help="results directory; re-running resumes")

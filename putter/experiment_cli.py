@@ -30,8 +30,27 @@ def format_baselines(summaries: dict) -> str:
     return "\n".join(lines) + "\n(putts in the first episode; a run that never holed counts its putt budget)"
 
 
+def _run_generalize(args, experiment, out: Path) -> None:
+    from putter.generalize import format_bins, run_generalize
+
+    preset = args.preset or experiment.preset
+    load_preset(preset)  # a bad preset fails before any run
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.json").write_text(json.dumps({"experiment": experiment.name, "heldout": args.runs,
+                                                 "train_greens": experiment.train_greens, "preset": preset,
+                                                 "max_putts": args.max_putts or experiment.max_putts}, indent=2))
+    table = run_generalize(preset_name=preset, heldout=args.runs, workers=args.workers, out=out,
+                           train_greens=experiment.train_greens, max_putts=args.max_putts or experiment.max_putts,
+                           seed=args.first_seed)
+    print(experiment.title)
+    print(format_bins(table))
+    print(f"results: {out}")
+
+
 def run_experiment_command(args, out: Path) -> None:
     experiment = EXPERIMENTS[args.name]
+    if experiment.train_greens:
+        return _run_generalize(args, experiment, out)
     preset = load_preset(args.preset or experiment.preset)  # a bad preset fails before any run
     options = {"preset_name": args.preset, "episodes": args.episodes, "max_putts": args.max_putts,
                "rerun_path": args.rerun, "rerun_every": args.rerun_every or 1}

@@ -40,6 +40,7 @@ class Experiment:
     pretrain_greens: int = 0  # transfer: random greens learned before the measured green
     green: str | None = None  # a fixed measured green instead of a random one
     variants: dict = dataclasses.field(default_factory=dict)  # name -> run_one options, each into out/NAME
+    train_greens: int = 0  # generalize: random greens the one agent trains on before the held-out ones
 
 
 EXPERIMENTS = {
@@ -58,6 +59,8 @@ EXPERIMENTS = {
                             episodes=1, max_putts=300,
                             variants={"integrated": {}, "nelder_mead": {"method": "nelder_mead"},
                                       "fql": {"preset_name": "thesis_fql30"}}),
+    "generalize": Experiment("generalize", "tuned", "Generalisation: one agent, held-out greens, by putt length",
+                             max_putts=100, train_greens=50),
 }
 
 

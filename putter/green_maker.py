@@ -68,14 +68,14 @@ class GreenDraw:
 
 
 def draw_green(rng: np.random.Generator, *, size_m=(5.0, 7.0), min_hill_height_m=0.02,
-               max_hill_height_m=0.3) -> GreenDraw:
+               max_hill_height_m=0.3, hole_y_fractions=HOLE_Y_FRACTIONS) -> GreenDraw:
     """Draw start, hole, hill (Eq. 4.1 parameters) and grass speed; see the module docstring."""
     if not 0 <= min_hill_height_m <= max_hill_height_m <= HILL_MAX_HEIGHT_M:
         raise ValueError(f"hill heights: need 0 <= {min_hill_height_m} <= {max_hill_height_m} "
                          f"<= {HILL_MAX_HEIGHT_M} m")
     size = np.asarray(size_m, dtype=np.float64)
     start = size * rng.uniform((X_FRACTIONS[0], START_Y_FRACTIONS[0]), (X_FRACTIONS[1], START_Y_FRACTIONS[1]))
-    hole = size * rng.uniform((X_FRACTIONS[0], HOLE_Y_FRACTIONS[0]), (X_FRACTIONS[1], HOLE_Y_FRACTIONS[1]))
+    hole = size * rng.uniform((X_FRACTIONS[0], hole_y_fractions[0]), (X_FRACTIONS[1], hole_y_fractions[1]))
     line = hole - start
     left = np.array([-line[1], line[0]]) / np.linalg.norm(line)
     while True:
@@ -100,9 +100,10 @@ def draw_green(rng: np.random.Generator, *, size_m=(5.0, 7.0), min_hill_height_m
 
 
 def make_random_green(rng: np.random.Generator, *, name="random", size_m=(5.0, 7.0), cell_m=0.01,
+                      hole_y_fractions=HOLE_Y_FRACTIONS,
                       max_hill_height_m=0.3, min_hill_height_m=0.02) -> Green:
     """A thesis-style green with one Eq. 4.1 hill between start and hole, all drawn from rng."""
-    draw = draw_green(rng, size_m=size_m, min_hill_height_m=min_hill_height_m,
+    draw = draw_green(rng, size_m=size_m, min_hill_height_m=min_hill_height_m, hole_y_fractions=hole_y_fractions,
                       max_hill_height_m=max_hill_height_m)
     x_m = np.linspace(0.0, size_m[0], round(size_m[0] / cell_m) + 1)
     y_m = np.linspace(0.0, size_m[1], round(size_m[1] / cell_m) + 1)

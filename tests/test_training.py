@@ -126,3 +126,15 @@ def test_nelder_mead_baseline_holes_a_short_straight_putt():
     assert holed and putts <= 60
     assert nelder_mead_putts(PuttSimulator(flat_green(hole_m=(2.3, 2.5))), load_preset("tuned"),
                              max_putts=1) == (1, False)
+
+
+def test_generalize_measures_held_out_greens_by_putt_length(tmp_path):
+    from putter.generalize import BINS_M, run_generalize
+
+    table = run_generalize(preset_name="tuned", heldout=2, workers=1, out=tmp_path, train_greens=1, max_putts=15)
+    assert [row["bin_m"] for row in table] == [f"{low:g}-{high:g}" for low, high in BINS_M]
+    assert sum(row["greens"] for row in table) == 2
+    assert (tmp_path / "trained.npz").exists()
+    assert len((tmp_path / "heldout.csv").read_text().splitlines()) == 3
+    again = run_generalize(preset_name="tuned", heldout=2, workers=1, out=tmp_path, train_greens=1, max_putts=15)
+    assert again == table  # resumed: nothing redone, same numbers

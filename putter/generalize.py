@@ -1,0 +1,119 @@
+"""`putter experiment generalize`: one agent trained across many random greens, then measured on
+held-out greens it never saw: the first-putt hole rate and the putts to hole, by putt length.
+
+Training greens are drawn from seeds TRAIN_SEED_BASE + k, held-out greens from
+HELDOUT_SEED_BASE + j, with the hole anywhere from 0.35 to 0.9 of the green's length so that
+every distance bin is populated. Each held-out green starts from the same trained agent (its
+state is restored after each), plays one episode, and appends a row to heldout.csv, so a
+killed run resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import multiprocessing
+import statistics
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from controllers.presets import load_preset
+from putter.experiments import train_on
+from putter.green_maker import make_random_green
+from putter.sim import PuttSimulator
+from putter.training import make_agent
+
+TRAIN_SEED_BASE = 10_000
+HELDOUT_SEED_BASE = 20_000
+HELDOUT_HOLE_Y_FRACTIONS = (0.35, 0.9)
+BINS_M = ((0.0, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, float("inf")))
+# PGA Tour make rates, the human anchor for each bin: 3 ft, 10 ft, 20 ft and 30 ft putts.
+PGA_MAKE_RATE = (0.96, 0.40, 0.15, 0.07)
+HELDOUT_COLUMNS = ("seed", "putt_length_m", "first_putt_holed", "putts_to_hole", "holed")
+
+
+def heldout_green(index: int):
+    return make_random_green(np.random.default_rng(HELDOUT_SEED_BASE + index), name=f"heldout_{index}",
+                             hole_y_fractions=HELDOUT_HOLE_Y_FRACTIONS)
+
+
+def train_agent(preset_name: str, *, train_greens: int, max_putts: int, seed: int, path: Path) -> None:
+    """Train one agent, one episode per random green, and save it to `path`."""
+    preset, agent = load_preset(preset_name), None
+    for k in range(train_greens):
+        green = make_random_green(np.random.default_rng(TRAIN_SEED_BASE + k), name=f"train_{k}")
+        _, agent, _ = train_on(green, preset, seed, episodes=1, max_putts=max_putts, agent=agent)
+    agent.save(path)
+
+
+def evaluate(preset_name: str, trained: Path, index: int, max_putts: int, seed: int) -> dict:
+    """One held-out green, from the trained agent: is the first putt holed, and how many to hole?"""
+    green = heldout_green(index)
+    preset = load_preset(preset_name)
+    agent = make_agent(preset, PuttSimulator(green), seed)
+    agent.load(trained)
+    result, _, env = train_on(green, preset, seed, episodes=1, max_putts=max_putts, agent=agent)
+    holed = result.holed_per_episode[0]
+    return {"seed": index, "putt_length_m": round(env.putt_length_m, 4),
+            "first_putt_holed": int(holed and result.first_episode_putts == 1),
+            "putts_to_hole": result.first_episode_putts, "holed": int(holed)}
+
+
+def summarise_bins(rows: list[dict]) -> list[dict]:
+    table = []
+    for (low, high), pga in zip(BINS_M, PGA_MAKE_RATE):
+        inside = [r for r in rows if low <= float(r["putt_length_m"]) < high]
+        holed = [int(r["putts_to_hole"]) for r in inside if r["holed"] == "1"]
+        table.append({"bin_m": f"{low:g}-{high:g}", "greens": len(inside),
+                      "first_putt_rate": round(statistics.fmean(int(r["first_putt_holed"]) for r in inside), 3)
+                      if inside else None,
+                      "mean_putts_to_hole": round(statistics.fmean(holed), 2) if holed else None,
+                      "never_holed": len(inside) - len(holed), "pga_make_rate": pga})
+    return table
+
+
+def run_generalize(*, preset_name: str, heldout: int, workers: int, out: Path, train_greens: int,
+                   max_putts: int, seed: int = 0) -> list[dict]:
+    out.mkdir(parents=True, exist_ok=True)
+    trained = out / "trained.npz"
+    if not trained.exists():
+        train_agent(preset_name, train_greens=train_greens, max_putts=max_putts, seed=seed, path=trained)
+    csv_path = out / "heldout.csv"
+    done = set()
+    if csv_path.exists():
+        with open(csv_path, newline="") as f:
+            done = {int(r["seed"]) for r in csv.DictReader(f) if None not in r.values()}
+    todo = [j for j in range(heldout) if j not in done]
+    with open(csv_path, "a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=HELDOUT_COLUMNS)
+        if not done:
+            writer.writeheader()
+        jobs = ([preset_name] * len(todo), [trained] * len(todo), todo, [max_putts] * len(todo), [seed] * len(todo))
+        if workers <= 1:
+            results = map(evaluate, *jobs)
+        else:
+            pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+            results = pool.map(evaluate, *jobs)
+        for row in results:  # in held-out order, each written as soon as it and those before it are done
+            writer.writerow(row)
+            f.flush()
+        if workers > 1:
+            pool.shutdown()
+    with open(csv_path, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if int(r["seed"]) < heldout]
+    table = summarise_bins(rows)
+    (out / "summary.json").write_text(json.dumps({"preset": preset_name, "train_greens": train_greens,
+                                                  "heldout": len(rows), "bins": table}, indent=2) + "\n")
+    return table
+
+
+def format_bins(table: list[dict]) -> str:
+    lines = [f"{'putt length':>12s}{'greens':>8s}{'1st-putt holed':>16s}{'PGA Tour':>10s}{'putts to hole':>15s}"]
+    for row in table:
+        rate = "-" if row["first_putt_rate"] is None else f"{row['first_putt_rate'] * 100:.1f} %"
+        putts = "-" if row["mean_putts_to_hole"] is None else f"{row['mean_putts_to_hole']:.2f}"
+        lines.append(f"{row['bin_m'] + ' m':>12s}{row['greens']:8d}{rate:>16s}{row['pga_make_rate'] * 100:>9.0f}%"
+                     f"{putts:>15s}")
+    return "\n".join(lines)
