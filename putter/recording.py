@@ -86,7 +86,7 @@ pyproject pins `rerun-sdk==0.41.*`. In 0.41 it is `rerun.chunk.RrdReader`:
 `read_component(path, entity, component)` below wraps that. The `rerun` CLI checks files:
 `rerun rrd verify FILE`, `rerun rrd stats FILE`, `rerun rrd print FILE`.
 
-Cost: docs/results/recording.md (MB per putt and per training run, the slowdown).
+Cost: docs/RESULTS.md, "Recording with Rerun" (MB per putt and per training run, the slowdown).
 """
 
 from __future__ import annotations

@@ -77,7 +77,7 @@ def test_forgetting_tracks_a_changed_target():
 
 def test_jang_example1_beats_the_mlp_bound():
     # scripts/jang_example1.py: 250 epochs reach RMSE 6.2e-4; the 2-18-1 MLP (best of 10 L-BFGS
-    # restarts, seed 0) reaches 1.9e-2. See docs/results/fuzzy_core.md.
+    # restarts, seed 0) reaches 1.9e-2. See docs/RESULTS.md.
     grid = np.linspace(-10.0, 10.0, 11)
     X = np.array(np.meshgrid(grid, grid, indexing="ij")).reshape(2, -1).T
     y = np.prod(np.sinc(X / np.pi), axis=1)
