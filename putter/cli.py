@@ -29,10 +29,9 @@ def _cmd_greens_list(args) -> None:
 
     for name, path in sorted(bundled_greens().items()):
         green = load_green(path)
-        length = ((green.hole_m[0] - green.start_m[0]) ** 2 + (green.hole_m[1] - green.start_m[1]) ** 2) ** 0.5
         shape = "curved" if green.outline_m is not None else "rectangle"
         print(f"{name:18s} {green.size_m[0]:g} x {green.size_m[1]:g} m {shape:9s} stimp {green.stimp_ft:4.1f} ft  "
-              f"putt {length:4.2f} m  {path}")
+              f"putt {green.putt_length_m:4.2f} m  {path}")
 
 
 def _cmd_greens_make(args) -> None:
@@ -73,8 +72,8 @@ def _cmd_putt(args) -> None:
     if recorder is not None:
         from putter.rewards import part_rewards
 
-        length_m = ((green.hole_m[0] - green.start_m[0]) ** 2 + (green.hole_m[1] - green.start_m[1]) ** 2) ** 0.5
-        rewards = part_rewards(result.stop_reason.value, result.miss_distance_m, result.miss_bearing_deg, length_m)
+        rewards = part_rewards(result.stop_reason.value, result.miss_distance_m, result.miss_bearing_deg,
+                               green.putt_length_m)
         with recorder:
             recorder.log_green(green, sim.scene)
             recorder.log_putt(0, result, rewards=rewards)
@@ -223,6 +222,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("putter: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     return 0
 
 

@@ -45,7 +45,7 @@ class PuttingEnv(dm_env.Environment):
         self.reward_shape = reward_shape
         self.max_putts = max_putts
         self.states = observe(green)
-        self.putt_length_m = float(np.hypot(*np.subtract(green.hole_m, green.start_m)))
+        self.putt_length_m = green.putt_length_m
         self.last_result: PuttResult | None = None
         self._putts = 0
         self._needs_reset = True

@@ -12,6 +12,7 @@ import dataclasses
 import json
 import multiprocessing
 import statistics
+import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
@@ -90,8 +91,6 @@ def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None
             rerun_every: int = 1, method: str = "agent") -> dict:
     """One run; returns its runs.csv row. With `rerun_path` the measured training is recorded to its
     own file (run_recording_path), one putt in `rerun_every` plus every hole-in-one."""
-    import time
-
     start = time.perf_counter()
     recorder = None
     if rerun_path is not None:
@@ -131,8 +130,6 @@ def read_runs(csv_path: Path) -> list[dict]:
 
 def nelder_mead_row(seed: int, green, preset, *, max_putts: int, started: float) -> dict:
     """A runs.csv row for the Nelder-Mead baseline (one 'episode': putts until holed)."""
-    import time
-
     from putter.baselines import nelder_mead_putts
     from putter.observations import observe
 
@@ -140,7 +137,7 @@ def nelder_mead_row(seed: int, green, preset, *, max_putts: int, started: float)
     states = observe(green)
     return {"seed": seed, "first_episode_putts": putts, "total_putts": putts, "holed_in_episode": 1 if holed else "",
             "putts_before_first_hole": putts if holed else "", "putts_per_episode": str(putts),
-            "putt_length_m": round(states[0] / 10, 4), "stimp_ft": round(green.stimp_ft, 3),
+            "putt_length_m": round(green.putt_length_m, 4), "stimp_ft": round(green.stimp_ft, 3),
             "hill_height": round(float(states[2]), 4), "seconds": round(time.perf_counter() - started, 2)}
 
 

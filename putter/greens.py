@@ -99,6 +99,11 @@ class Green:
             raise _error(where, "hole_m", f"{self.hole_m} is {edge_m:.3f} m from the edge, "
                          f"closer than {HOLE_MIN_EDGE_DISTANCE_M:.3f} m (cup radius + margin)")
 
+    @property
+    def putt_length_m(self) -> float:
+        """Straight-line distance from the start to the hole."""
+        return math.dist(self.start_m, self.hole_m)
+
     def _polygon(self) -> np.ndarray:
         if self.outline_m is not None:
             return self.outline_m
