@@ -7,7 +7,7 @@ missing keys and wrong types are errors that name the file and the field.
     description = "..."
     [fql]        learning_rate, discount, epsilon, epsilon_decay, trace_decay
     [reward]     dead_zone, saturation, bearing_scale_deg         (putter.rewards.RewardShape)
-    [strength]   singletons, singleton_mode, correction_gain, max_correction
+    [strength]   singletons, singleton_mode, correction_gain, max_correction, correction, aim_past_hole_m, miss_from
     [direction]  the same
     [*.anfis]    (absent: the decision is the command) words, learning_rate, forgetting, s0, mode, input_range, prior_slope, prior_intercept
 """
@@ -23,6 +23,7 @@ PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")
 ANFIS_MODES = ("hybrid", "gd", "lse_then_gd", "lse")
 CORRECTIONS = ("proportional", "secant")
+MISS_SOURCES = ("rest", "path")
 
 
 class PresetError(ValueError):
@@ -68,7 +69,11 @@ class PartConfig:
     `correction_gain` and `max_correction` shape the desired command estimated from a miss
     (controllers.putting_agent.MissCorrector): strength as a factor of at most
     1 + max_correction either way, direction as at most max_correction degrees. Strength only:
-    `aim_past_hole_m` makes the desired roll end that far past the hole ("never up, never in")."""
+    `aim_past_hole_m` makes the desired roll end that far past the hole ("never up, never in").
+    `miss_from` "rest": the miss is read where the ball stopped (THESIS.md §4); "path": from its
+    whole path, the furthest reach along the line (strength) and the bearing where it passed
+    nearest the hole (direction), so that a ball rolling back down a hill is not read as a
+    putt that went sideways or barely left the start."""
 
     singletons: tuple[float, ...]
     singleton_mode: str
@@ -77,6 +82,7 @@ class PartConfig:
     anfis: ANFISConfig | None = None
     correction: str = "proportional"
     aim_past_hole_m: float = 0.0
+    miss_from: str = "rest"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -164,7 +170,8 @@ def load_preset(name_or_path: str | Path) -> Preset:
 
     anfis = table_of(ANFISConfig, {"input_range": lambda v, f: numbers(v, f, count=2), "mode": choice(ANFIS_MODES)})
     part = table_of(PartConfig, {"singletons": numbers, "singleton_mode": choice(SINGLETON_MODES),
-                                 "correction": choice(CORRECTIONS), "anfis": anfis})
+                                 "correction": choice(CORRECTIONS), "miss_from": choice(MISS_SOURCES),
+                                 "anfis": anfis})
     preset = _take(table, Preset, where, "",
                    {"fql": table_of(FQLConfig), "reward": table_of(RewardConfig), "strength": part,
                     "direction": part})

@@ -44,6 +44,7 @@ HILL_LOCATION = ("hill_location", [-1.0, 0.0, 1.0], ["Left", "Middle", "Right"])
 PART_STATES = {"strength": (0, 1, 2), "direction": (3, 4, 2)}
 PART_VARIABLES = {"strength": (DISTANCE_DM, GRASS, INCLINATION), "direction": (DIRECTION_DEG, HILL_LOCATION, INCLINATION)}
 MIN_ROLL_FRACTION = 0.05
+TURNED_BACK_M = 0.05  # a ball whose furthest reach is this far beyond where it ended had turned back
 STATE_VERSION = 1
 
 
@@ -169,16 +170,18 @@ class MissCorrector:
 
 
 def part_misses(*, stop_reason: str, putt_length_m: float, rolled_along_m: float, miss_bearing_deg: float,
-                aim_past_hole_m: float) -> dict[str, float | None]:
+                aim_past_hole_m: float, turned_back: bool = False) -> dict[str, float | None]:
     """Each part's miss e (see MissCorrector); None where the putt is not informative for a part.
 
     A holed putt has no miss. A ball that ran off the side of the green short of the hole says
-    nothing about strength. The strength goal is the putt length plus aim_past_hole_m.
+    nothing about strength, unless it had turned back first (`turned_back`: its reach
+    `rolled_along_m` was then measured on the green). The strength goal is the putt length plus
+    aim_past_hole_m.
     """
     if stop_reason == "holed":
         return {"strength": 0.0, "direction": 0.0}
     rolled = max(rolled_along_m, MIN_ROLL_FRACTION * putt_length_m)
-    informative = stop_reason != "off_green" or rolled > putt_length_m
+    informative = stop_reason != "off_green" or rolled > putt_length_m or turned_back
     strength = float(np.log(rolled / (putt_length_m + aim_past_hole_m))) if informative else None
     return {"strength": strength, "direction": float(miss_bearing_deg)}
 
@@ -206,12 +209,26 @@ class PuttingAgent:
         return {name: part.act(states, self.rng, explore=explore) for name, part in self.parts.items()}
 
     def learn(self, states, *, rewards: dict[str, float], stop_reason: str, putt_length_m: float,
-              rolled_along_m: float, miss_bearing_deg: float) -> dict[str, float]:
-        """Update every part after a putt; returns the desired commands it learned toward."""
+              rolled_along_m: float, miss_bearing_deg: float, furthest_along_m: float | None = None,
+              nearest_bearing_miss_deg: float | None = None) -> dict[str, float]:
+        """Update every part after a putt; returns the desired commands it learned toward.
+
+        rolled_along_m and miss_bearing_deg are read where the ball stopped; furthest_along_m and
+        nearest_bearing_miss_deg from its path (the same as the resting ones when not given).
+        Each part reads the pair its preset's `miss_from` names."""
         states = np.asarray(states, dtype=float)
         situation = states.tolist()
-        misses = part_misses(stop_reason=stop_reason, putt_length_m=putt_length_m, rolled_along_m=rolled_along_m,
-                             miss_bearing_deg=miss_bearing_deg, aim_past_hole_m=self.preset.strength.aim_past_hole_m)
+        observed = {"rest": (rolled_along_m, miss_bearing_deg),
+                    "path": (rolled_along_m if furthest_along_m is None else furthest_along_m,
+                             miss_bearing_deg if nearest_bearing_miss_deg is None else nearest_bearing_miss_deg)}
+        strength_from = self.preset.strength.miss_from
+        misses = part_misses(stop_reason=stop_reason, putt_length_m=putt_length_m,
+                             rolled_along_m=observed[strength_from][0],
+                             miss_bearing_deg=observed[self.preset.direction.miss_from][1],
+                             aim_past_hole_m=self.preset.strength.aim_past_hole_m,
+                             turned_back=strength_from == "path"
+                             and observed["path"][0] > MIN_ROLL_FRACTION * putt_length_m
+                             and observed["path"][0] - rolled_along_m > TURNED_BACK_M)
         swing = self.parts["strength"].last_decision.command
         desired = {
             "strength": float(np.exp(self.correctors["strength"].desired(situation, np.log(swing),

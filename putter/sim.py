@@ -19,8 +19,9 @@ from putter.scene import BACKSWING_RAD, Scene, SceneSettings, build_scene
 
 SAMPLE_STEPS = 10  # one trajectory sample (and stop check) per 10 ms of simulated time
 STRIKE_ZONE_RAD = 0.02  # within this swing angle of the ball, step one by one to catch the separation
-RAISED_ARM_RAD = -1.0
-MIN_SWING_RADPS = 0.1  # slower swings barely reach the ball; the velocity motor's range starts here  # swing angle that parks the head clear of a released ball
+RAISED_ARM_RAD = -1.0  # swing angle that parks the head clear of a released ball
+MIN_SWING_RADPS = 0.1  # slower swings barely reach the ball; the velocity motor's range starts here
+PATH_START_RADIUS_M = 2 * BALL_DIAMETER_M
 
 
 class StopReason(str, enum.Enum):
@@ -50,6 +51,8 @@ class PuttResult:
     launch_direction_deg: float
     miss_distance_m: float  # along the start->hole line: + long, - short
     miss_bearing_deg: float  # bearing(start->ball) - bearing(start->hole): + left, - right
+    path_miss_distance_m: float  # furthest reach along the start->hole line minus the putt length
+    path_miss_bearing_deg: float  # bearing miss of the path point nearest the hole
     sim_time_s: float
     times_s: np.ndarray  # (N,)
     ball_positions_m: np.ndarray  # (N, 3)
@@ -71,6 +74,8 @@ class PuttResult:
             "launch_direction_deg": round(self.launch_direction_deg, 6),
             "miss_distance_m": round(self.miss_distance_m, 6),
             "miss_bearing_deg": round(self.miss_bearing_deg, 6),
+            "path_miss_distance_m": round(self.path_miss_distance_m, 6),
+            "path_miss_bearing_deg": round(self.path_miss_bearing_deg, 6),
             "swing_radps": self.swing_radps,
             "direction_deg": self.direction_deg,
             "sim_time_s": round(self.sim_time_s, 4),
@@ -94,6 +99,23 @@ def miss_of(start_xy, hole_xy, final_xy) -> tuple[float, float]:
     along = float(to_ball @ to_hole) / length
     bearing_miss = wrap_deg(bearing_deg(to_ball) - bearing_deg(to_hole)) if np.hypot(*to_ball) > 1e-9 else 0.0
     return along - length, bearing_miss
+
+
+def path_miss_of(start_xy, hole_xy, path_xy) -> tuple[float, float]:
+    """The miss read from the ball's whole path instead of its resting point: (furthest distance
+    reached along the start->hole line minus the putt length, bearing miss of the path point
+    nearest the hole). A ball that stops short and rolls back down a hill is measured at its
+    apex, and one that runs past the hole at where it passed the hole. Points within
+    PATH_START_RADIUS_M of the start are not candidates for the nearest point (a ball sent away
+    from the hole would otherwise be read at the start, with no bearing)."""
+    start, hole, path = (np.asarray(a, float) for a in (start_xy, hole_xy, path_xy))
+    to_hole = hole - start
+    length = float(np.hypot(*to_hole))
+    furthest = float(((path - start) @ to_hole).max()) / length
+    away = path[np.hypot(*(path - start).T) > PATH_START_RADIUS_M]
+    candidates = away if len(away) else path[-1:]
+    nearest = candidates[int(np.argmin(np.hypot(*(candidates - hole).T)))]
+    return furthest - length, miss_of(start, hole, nearest)[1]
 
 
 class PuttSimulator:
@@ -254,13 +276,17 @@ class PuttSimulator:
                 break
 
         final = d.qpos[s.ball_qpos][:3].copy()
-        miss_d, miss_b = (0.0, 0.0) if reason is StopReason.HOLED else miss_of(self._start, self._hole, final[:2])
+        arrays = samples.arrays()
+        holed = reason is StopReason.HOLED
+        miss_d, miss_b = (0.0, 0.0) if holed else miss_of(self._start, self._hole, final[:2])
+        path_d, path_b = (0.0, 0.0) if holed else path_miss_of(self._start, self._hole,
+                                                                 arrays["ball_positions_m"][:, :2])
         return PuttResult(
             swing_radps=swing_radps, direction_deg=direction_deg, stop_reason=reason,
             final_position_m=final, launch_speed_mps=float(np.hypot(*launch)),
             launch_direction_deg=bearing_deg(launch),
-            miss_distance_m=miss_d, miss_bearing_deg=miss_b, sim_time_s=float(d.time),
-            **samples.arrays(),
+            miss_distance_m=miss_d, miss_bearing_deg=miss_b, path_miss_distance_m=path_d,
+            path_miss_bearing_deg=path_b, sim_time_s=float(d.time), **arrays,
         )
 
     def _in_cup(self, pos) -> bool:

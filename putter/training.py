@@ -86,7 +86,9 @@ def run_training(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_lo
             desired = agent.learn(states, rewards=timestep.reward, stop_reason=result.stop_reason.value,
                                   putt_length_m=env.putt_length_m,
                                   rolled_along_m=env.putt_length_m + result.miss_distance_m,
-                                  miss_bearing_deg=result.miss_bearing_deg)
+                                  miss_bearing_deg=result.miss_bearing_deg,
+                                  furthest_along_m=env.putt_length_m + result.path_miss_distance_m,
+                                  nearest_bearing_miss_deg=result.path_miss_bearing_deg)
             if putt_log is not None:
                 putt_log(putt_record(episode, putt_index, putts, result, timestep.reward, decisions, desired), result)
             if recorder is not None:

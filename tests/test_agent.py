@@ -50,6 +50,10 @@ def test_part_misses():
     misses = part_misses(stop_reason="off_green", putt_length_m=4.0, rolled_along_m=2.0, miss_bearing_deg=30.0,
                          aim_past_hole_m=0.4)
     assert misses["strength"] is None
+    # ...unless it had turned back first: its reach was then measured on the green.
+    misses = part_misses(stop_reason="off_green", putt_length_m=4.0, rolled_along_m=2.0, miss_bearing_deg=30.0,
+                         aim_past_hole_m=0.0, turned_back=True)
+    assert misses["strength"] == pytest.approx(np.log(0.5))
     assert part_misses(stop_reason="holed", putt_length_m=4.0, rolled_along_m=4.0, miss_bearing_deg=0.0,
                        aim_past_hole_m=0.4) == {"strength": 0.0, "direction": 0.0}
 
@@ -74,6 +78,24 @@ def test_secant_correction_measures_the_slope():
     assert direction.desired([1], 92.0, -24.0) == pytest.approx(100.0)  # secant slope 3 lands on the root
     # A new situation forgets the old slope.
     assert direction.desired([2], 104.0, 12.0) == pytest.approx(92.0)
+
+
+@pytest.mark.parametrize("miss_from, expected_swing", [("rest", 1.5), ("path", 1.0 * np.sqrt(4.0 / 3.24))])
+def test_miss_from_picks_where_the_miss_is_read(tmp_path, miss_from, expected_swing):
+    """A ball that reached 3.24 m of a 4 m putt and rolled back to 1 m: "rest" reads a putt 4x short
+    (clipped to a 1.5x faster swing); "path" reads its reach."""
+    text = (PRESETS_DIR / "thesis_1x1.toml").read_text()
+    text = text.replace('correction = "proportional"', f'correction = "proportional"\nmiss_from = "{miss_from}"')
+    (tmp_path / "p.toml").write_text(text)
+    learner = PuttingAgent(load_preset(tmp_path / "p.toml"), np.random.default_rng(0), command_limits=LIMITS)
+    assert learner.preset.strength.miss_from == learner.preset.direction.miss_from == miss_from
+    swing = learner.act(TABLE3_STATE)["strength"].command
+    desired = learner.learn(TABLE3_STATE, rewards={"strength": -1.0, "direction": -1.0}, stop_reason="at_rest",
+                            putt_length_m=4.0, rolled_along_m=1.0, miss_bearing_deg=10.0,
+                            furthest_along_m=3.24, nearest_bearing_miss_deg=2.0)
+    assert desired["strength"] == pytest.approx(swing * expected_swing)
+    aim = learner.parts["direction"].last_decision.command
+    assert desired["direction"] == pytest.approx(aim - (10.0 if miss_from == "rest" else 2.0))
 
 
 def test_save_and_load_restore_decisions_exactly(tmp_path):

@@ -5,7 +5,7 @@ import pytest
 
 from putter.greens import load_green, resolve_green
 from putter.rules import BALL_RADIUS_M
-from putter.sim import CommandError, PuttSimulator, SimulationError, StopReason, miss_of
+from putter.sim import CommandError, PuttSimulator, SimulationError, StopReason, miss_of, path_miss_of
 from tests.conftest import flat_green
 
 ARRAYS = ("final_position_m", "times_s", "ball_positions_m", "ball_quats_wxyz", "arm_positions_m", "arm_quats_wxyz")
@@ -74,6 +74,31 @@ def test_miss_geometry():
     assert bearing == pytest.approx(-np.degrees(np.arctan2(0.3, 3.5)))
     distance, bearing = miss_of((0.0, 0.0), (0.0, 4.0), (-0.3, 4.5))
     assert distance == pytest.approx(0.5) and bearing > 0  # long and left
+
+
+def test_path_miss_reads_the_apex_and_the_pass_by_the_hole():
+    # Hole 4 m up. The ball went 3 m up, 0.3 m right, then rolled back down to 1 m.
+    rolled_back = [(0.0, 0.0), (0.1, 1.5), (0.3, 3.0), (0.2, 2.0), (0.1, 1.0)]
+    distance, bearing = path_miss_of((0.0, 0.0), (0.0, 4.0), rolled_back)
+    assert distance == pytest.approx(-1.0)  # its reach, not where it ended (-3 m)
+    assert bearing == pytest.approx(-np.degrees(np.arctan2(0.3, 3.0)))  # the apex is nearest the hole
+    # Passed 0.2 m left of the hole and stopped 1 m past it, curling right.
+    ran_past = [(0.0, 0.0), (-0.2, 4.0), (0.4, 5.0)]
+    distance, bearing = path_miss_of((0.0, 0.0), (0.0, 4.0), ran_past)
+    assert distance == pytest.approx(1.0)
+    assert bearing == pytest.approx(np.degrees(np.arctan2(0.2, 4.0)))  # left where it passed the hole
+    assert miss_of((0.0, 0.0), (0.0, 4.0), ran_past[-1])[1] < 0  # its resting point reads right
+    # Sent straight away from the hole: read on its way out, not at the start (no bearing there).
+    distance, bearing = path_miss_of((0.0, 0.0), (0.0, 4.0), [(0.0, 0.0), (0.0, -0.5), (0.0, -1.0)])
+    assert distance == pytest.approx(-4.0) and abs(bearing) == pytest.approx(180.0)
+
+
+def test_putt_result_carries_path_misses(short_flat_sim):
+    result = short_flat_sim.putt(0.8, 90.0)
+    assert result.stop_reason is StopReason.AT_REST
+    # On flat ground a ball rolls straight and never back: its reach is where it stopped.
+    assert result.path_miss_distance_m == pytest.approx(result.miss_distance_m, abs=2e-3)
+    assert result.path_miss_bearing_deg == pytest.approx(result.miss_bearing_deg, abs=0.1)
 
 
 @pytest.mark.parametrize("swing, direction, field", [
