@@ -85,7 +85,7 @@ def test_miss_from_picks_where_the_miss_is_read(tmp_path, miss_from, expected_sw
     """A ball that reached 3.24 m of a 4 m putt and rolled back to 1 m: "rest" reads a putt 4x short
     (clipped to a 1.5x faster swing); "path" reads its reach."""
     text = (PRESETS_DIR / "thesis_1x1.toml").read_text()
-    text = text.replace('correction = "proportional"', f'correction = "proportional"\nmiss_from = "{miss_from}"')
+    text = text.replace('miss_from = "path"', f'miss_from = "{miss_from}"')
     (tmp_path / "p.toml").write_text(text)
     learner = PuttingAgent(load_preset(tmp_path / "p.toml"), np.random.default_rng(0), command_limits=LIMITS)
     assert learner.preset.strength.miss_from == learner.preset.direction.miss_from == miss_from
