@@ -2,8 +2,9 @@
 held-out greens it never saw: the first-putt hole rate and the putts to hole, by putt length.
 
 Training greens are drawn from seeds TRAIN_SEED_BASE + k, held-out greens from
-HELDOUT_SEED_BASE + j, with the hole anywhere from 0.35 to 0.9 of the green's length so that
-every distance bin is populated. Each held-out green starts from the same trained agent (its
+HELDOUT_SEED_BASE + j. Both draw the hole at a putt length within one of the distance bins in
+turn (green k or j gets bin k % 4 or j % 4, `DRAW_LENGTHS_M`), so that every bin is populated
+and the training greens come from the same distribution as the held-out ones. Each held-out green starts from the same trained agent (its
 state is restored after each), plays one episode, and appends a row to heldout.csv, so a
 killed run resumes where it stopped.
 """
@@ -27,23 +28,29 @@ from putter.training import make_agent
 
 TRAIN_SEED_BASE = 10_000
 HELDOUT_SEED_BASE = 20_000
-HELDOUT_HOLE_Y_FRACTIONS = (0.35, 0.9)
 BINS_M = ((0.0, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, float("inf")))
+# The putt lengths drawn for each bin: no putt under 0.3 m; none over 7.5 m fits a 5 x 7 m green well.
+DRAW_LENGTHS_M = ((0.3, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 7.5))
 # PGA Tour make rates, the human anchor for each bin: 3 ft, 10 ft, 20 ft and 30 ft putts.
 PGA_MAKE_RATE = (0.96, 0.40, 0.15, 0.07)
 HELDOUT_COLUMNS = ("seed", "putt_length_m", "first_putt_holed", "putts_to_hole", "holed")
 
 
+def binned_green(seed: int, index: int, name: str):
+    """Green `index` of a set: drawn from `seed`, its putt length in bin index % 4."""
+    return make_random_green(np.random.default_rng(seed), name=name,
+                             putt_length_range_m=DRAW_LENGTHS_M[index % len(DRAW_LENGTHS_M)])
+
+
 def heldout_green(index: int):
-    return make_random_green(np.random.default_rng(HELDOUT_SEED_BASE + index), name=f"heldout_{index}",
-                             hole_y_fractions=HELDOUT_HOLE_Y_FRACTIONS)
+    return binned_green(HELDOUT_SEED_BASE + index, index, f"heldout_{index}")
 
 
 def train_agent(preset_name: str, *, train_greens: int, max_putts: int, seed: int, path: Path) -> None:
     """Train one agent, one episode per random green, and save it to `path`."""
     preset, agent = load_preset(preset_name), None
     for k in range(train_greens):
-        green = make_random_green(np.random.default_rng(TRAIN_SEED_BASE + k), name=f"train_{k}")
+        green = binned_green(TRAIN_SEED_BASE + k, k, f"train_{k}")
         _, agent, _ = train_on(green, preset, seed, episodes=1, max_putts=max_putts, agent=agent)
     agent.save(path)
 

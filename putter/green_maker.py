@@ -2,7 +2,8 @@
 
 Every value is drawn from the generator:
   * start: x ~ U(0.1, 0.9)·W, y ~ U(0.1, 0.3)·L (the near part of the green);
-  * hole:  x ~ U(0.1, 0.9)·W, y ~ U(0.7, 0.9)·L (the far part);
+  * hole:  x ~ U(0.1, 0.9)·W, y ~ U(0.7, 0.9)·L (the far part); or, given a putt-length range,
+    x ~ U(0.1, 0.9)·W, y ~ U(y_start + 0.1 m, 0.95·L), redrawn until the putt length is in range;
   * hill centre: at t ~ U(0.3, 0.7) along start→hole, offset ~ U(-0.5, 0.5) m perpendicular to it;
   * hill spread: principal σ ~ U(0.6, 1.5) m each, rotated by an angle ~ U(0, π) (a full 2×2 covariance);
   * hill height ~ U(min_hill_height_m, max_hill_height_m), at most 1 m as in the thesis;
@@ -29,6 +30,8 @@ HILL_ALONG_FRACTIONS = (0.3, 0.7)
 HILL_OFFSET_M = 0.5
 HILL_SIGMA_M = (0.6, 1.5)
 STIMP_FT = (7.0, 13.0)
+HOLE_AHEAD_MIN_M = 0.1  # with a putt-length range: the hole is at least this far up the green from the start
+HOLE_ANY_Y_MAX_FRACTION = 0.95
 SPOT_SLOPE_MAX = 0.05  # rise over run at the start and the hole
 
 
@@ -68,14 +71,26 @@ class GreenDraw:
 
 
 def draw_green(rng: np.random.Generator, *, size_m=(5.0, 7.0), min_hill_height_m=0.02,
-               max_hill_height_m=0.3, hole_y_fractions=HOLE_Y_FRACTIONS) -> GreenDraw:
+               max_hill_height_m=0.3, hole_y_fractions=HOLE_Y_FRACTIONS,
+               putt_length_range_m: tuple[float, float] | None = None) -> GreenDraw:
     """Draw start, hole, hill (Eq. 4.1 parameters) and grass speed; see the module docstring."""
+    size = np.asarray(size_m, dtype=np.float64)
+    if putt_length_range_m is not None:
+        low_m, high_m = putt_length_range_m
+        corner_start = size * np.array([X_FRACTIONS[0], START_Y_FRACTIONS[0]])
+        if not 0 <= low_m < high_m or low_m + HOLE_AHEAD_MIN_M >= _farthest_hole_m(size, corner_start):
+            raise ValueError(f"putt_length_range_m: no hole on a {size_m[0]:g} x {size_m[1]:g} m green is "
+                             f"{low_m:g}-{high_m:g} m from a start")
     if not 0 <= min_hill_height_m <= max_hill_height_m <= HILL_MAX_HEIGHT_M:
         raise ValueError(f"hill heights: need 0 <= {min_hill_height_m} <= {max_hill_height_m} "
                          f"<= {HILL_MAX_HEIGHT_M} m")
-    size = np.asarray(size_m, dtype=np.float64)
-    start = size * rng.uniform((X_FRACTIONS[0], START_Y_FRACTIONS[0]), (X_FRACTIONS[1], START_Y_FRACTIONS[1]))
-    hole = size * rng.uniform((X_FRACTIONS[0], hole_y_fractions[0]), (X_FRACTIONS[1], hole_y_fractions[1]))
+    start = _draw_start(rng, size)
+    if putt_length_range_m is None:
+        hole = size * rng.uniform((X_FRACTIONS[0], hole_y_fractions[0]), (X_FRACTIONS[1], hole_y_fractions[1]))
+    else:
+        while _farthest_hole_m(size, start) < putt_length_range_m[0] + HOLE_AHEAD_MIN_M:
+            start = _draw_start(rng, size)  # a start too central for a putt this long
+        hole = _hole_at_length(rng, size, start, putt_length_range_m)
     line = hole - start
     left = np.array([-line[1], line[0]]) / np.linalg.norm(line)
     while True:
@@ -99,12 +114,33 @@ def draw_green(rng: np.random.Generator, *, size_m=(5.0, 7.0), min_hill_height_m
     )
 
 
+def _draw_start(rng: np.random.Generator, size: np.ndarray) -> np.ndarray:
+    return size * rng.uniform((X_FRACTIONS[0], START_Y_FRACTIONS[0]), (X_FRACTIONS[1], START_Y_FRACTIONS[1]))
+
+
+def _farthest_hole_m(size: np.ndarray, start: np.ndarray) -> float:
+    """The longest putt from `start` to a hole drawn by _hole_at_length."""
+    return float(np.hypot(max(start[0] - X_FRACTIONS[0] * size[0], X_FRACTIONS[1] * size[0] - start[0]),
+                          HOLE_ANY_Y_MAX_FRACTION * size[1] - start[1]))
+
+
+def _hole_at_length(rng: np.random.Generator, size: np.ndarray, start: np.ndarray, length_range_m) -> np.ndarray:
+    """A hole ahead of the start (so its bearing is in 0-180 deg) at a putt length within range."""
+    low_m, high_m = length_range_m
+    while True:
+        hole = np.array([size[0] * rng.uniform(*X_FRACTIONS),
+                         rng.uniform(start[1] + HOLE_AHEAD_MIN_M, HOLE_ANY_Y_MAX_FRACTION * size[1])])
+        if low_m <= np.hypot(*(hole - start)) < high_m:
+            return hole
+
+
 def make_random_green(rng: np.random.Generator, *, name="random", size_m=(5.0, 7.0), cell_m=0.01,
                       hole_y_fractions=HOLE_Y_FRACTIONS,
-                      max_hill_height_m=0.3, min_hill_height_m=0.02) -> Green:
+                      max_hill_height_m=0.3, min_hill_height_m=0.02,
+                      putt_length_range_m: tuple[float, float] | None = None) -> Green:
     """A thesis-style green with one Eq. 4.1 hill between start and hole, all drawn from rng."""
     draw = draw_green(rng, size_m=size_m, min_hill_height_m=min_hill_height_m, hole_y_fractions=hole_y_fractions,
-                      max_hill_height_m=max_hill_height_m)
+                      max_hill_height_m=max_hill_height_m, putt_length_range_m=putt_length_range_m)
     x_m = np.linspace(0.0, size_m[0], round(size_m[0] / cell_m) + 1)
     y_m = np.linspace(0.0, size_m[1], round(size_m[1] / cell_m) + 1)
     heights_m = hill_heights(x_m[None, :], y_m[:, None], height_m=draw.hill_height_m,

@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
 # Every experiment behind docs/RESULTS.md "The integrated agent and the thesis's experiments",
-# in the order they were run, with their seeds (seeds 0..runs-1 unless --first-seed says otherwise).
-# Each command resumes where it stopped when run again; the results go to runs/NAME/.
-# Usage: scripts/reproduce_results.sh [WORKERS]   (on 2 cores it takes about an hour)
+# with its seeds (seeds 0..runs-1). Each command resumes where it stopped when run again; the
+# results go to runs/NAME/. On the shared 2-core machine the first three took about 1.5 hours.
+# Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
 workers="${1:-2}"
 run() { echo "== putter experiment $*" >&2; /usr/bin/time -f "   wall %e s" putter experiment "$@" --workers "$workers"; }
 run table5 --runs 500 --episodes 5 --out runs/table5
-run table6 --runs 500 --episodes 5 --out runs/table6
+run generalize --runs 200 --out runs/generalize
+run table6 --runs 500 --episodes 1 --out runs/table6
 run table5 --preset tuned --runs 200 --episodes 5 --out runs/tuned
 run one_by_one --runs 100 --episodes 5 --out runs/one_by_one
 run transfer --runs 20 --episodes 5 --max-putts 300 --out runs/transfer
 run baselines --runs 20 --max-putts 150 --out runs/baselines
-run generalize --runs 200 --out runs/generalize
-run table4 --runs 4 --episodes 1 --out runs/table4
+run table4 --runs 2 --episodes 1 --out runs/table4

@@ -273,6 +273,23 @@ def test_random_green_layout_matches_the_thesis():
         assert draw.hill_covariance_m2[0, 1] != 0  # a full covariance, not axis-aligned
 
 
+@pytest.mark.parametrize("length_range_m", [(0.3, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 7.5)])
+def test_random_green_at_a_putt_length(length_range_m):
+    for seed in range(20):
+        draw = draw_green(np.random.default_rng(seed), putt_length_range_m=length_range_m)
+        start, hole = np.array(draw.start_m), np.array(draw.hole_m)
+        assert length_range_m[0] <= np.hypot(*(hole - start)) < length_range_m[1]
+        assert hole[1] > start[1]  # ahead, so the direction state s4 stays within 0-180 deg
+        assert 0.5 <= hole[0] <= 4.5 and hole[1] <= 0.95 * 7.0
+    again = draw_green(np.random.default_rng(19), putt_length_range_m=length_range_m)
+    assert again.hole_m == draw.hole_m and again.start_m == draw.start_m
+
+
+def test_random_green_at_an_impossible_putt_length():
+    with pytest.raises(ValueError, match="putt_length_range_m: no hole on a 5 x 7 m green is 9-10 m"):
+        draw_green(np.random.default_rng(0), putt_length_range_m=(9.0, 10.0))
+
+
 def test_random_green_is_gentle_at_start_and_hole():
     for seed in range(20):
         green = random_green(seed)

@@ -133,7 +133,7 @@ def test_generalize_measures_held_out_greens_by_putt_length(tmp_path):
 
     table = run_generalize(preset_name="tuned", heldout=2, workers=1, out=tmp_path, train_greens=1, max_putts=15)
     assert [row["bin_m"] for row in table] == [f"{low:g}-{high:g}" for low, high in BINS_M]
-    assert sum(row["greens"] for row in table) == 2
+    assert [row["greens"] for row in table] == [1, 1, 0, 0]  # held-out green j is drawn in bin j % 4
     assert (tmp_path / "trained.npz").exists()
     assert len((tmp_path / "heldout.csv").read_text().splitlines()) == 3
     again = run_generalize(preset_name="tuned", heldout=2, workers=1, out=tmp_path, train_greens=1, max_putts=15)
