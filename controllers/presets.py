@@ -9,7 +9,8 @@ missing keys and wrong types are errors that name the file and the field.
     [reward]     dead_zone, saturation, bearing_scale_deg         (putter.rewards.RewardShape)
     [strength]   singletons, singleton_mode, correction_gain, max_correction, correction, aim_past_hole_m, miss_from
     [direction]  the same
-    [*.anfis]    (absent: the decision is the command) words, learning_rate, forgetting, s0, mode, input_range, prior_slope, prior_intercept
+    [*.anfis]    (absent: the decision is the command) words, learning_rate, forgetting, s0, mode, input_range,
+                 prior_slope, prior_intercept, covariance_reset, context, context_ranges, context_words
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ SINGLETON_MODES = ("absolute", "relative")
 ANFIS_MODES = ("hybrid", "gd", "lse_then_gd", "lse")
 CORRECTIONS = ("proportional", "secant")
 MISS_SOURCES = ("rest", "path")
+CONTEXT_STATES = ("distance", "grass", "inclination", "direction", "hill_location")  # s1..s5
 
 
 class PresetError(ValueError):
@@ -59,6 +61,12 @@ class ANFISConfig:
     # Reset RLS's covariance to s0 I before every update: each step then moves the output at the
     # current decision onto its target (no averaging over past targets, and no wind-up).
     covariance_reset: bool = False
+    # Observed states fed to the ANFIS beside the decision (names from controllers.putting_agent
+    # STATE_INDEX), each scaled from its range to [0, 1] and split by `context_words` bells, so that
+    # one command map can hold different greens (the thesis's ANFIS reads the decision alone).
+    context: tuple[str, ...] = ()
+    context_ranges: tuple[tuple[float, float], ...] = ()
+    context_words: int = 2
 
 
 @dataclasses.dataclass(frozen=True)
@@ -168,11 +176,31 @@ def load_preset(name_or_path: str | Path) -> Preset:
             return _take(value, cls, where, f"{field}.", converters)
         return build
 
-    anfis = table_of(ANFISConfig, {"input_range": lambda v, f: numbers(v, f, count=2), "mode": choice(ANFIS_MODES)})
+    def names(value, field):
+        if not isinstance(value, list) or not all(v in CONTEXT_STATES for v in value) or len(set(value)) < len(value):
+            raise PresetError(f"{where}: {field}: expected distinct state names from {', '.join(CONTEXT_STATES)}, "
+                              f"got {value!r}")
+        return tuple(value)
+
+    def ranges(value, field):
+        if not isinstance(value, list):
+            raise PresetError(f"{where}: {field}: expected a list of [low, high] pairs, got {value!r}")
+        pairs = tuple(numbers(v, f"{field}[{i}]", count=2) for i, v in enumerate(value))
+        if any(low >= high for low, high in pairs):
+            raise PresetError(f"{where}: {field}: every range needs low < high, got {value!r}")
+        return pairs
+
+    anfis = table_of(ANFISConfig, {"input_range": lambda v, f: numbers(v, f, count=2), "mode": choice(ANFIS_MODES),
+                                   "context": names, "context_ranges": ranges})
     part = table_of(PartConfig, {"singletons": numbers, "singleton_mode": choice(SINGLETON_MODES),
                                  "correction": choice(CORRECTIONS), "miss_from": choice(MISS_SOURCES),
                                  "anfis": anfis})
     preset = _take(table, Preset, where, "",
                    {"fql": table_of(FQLConfig), "reward": table_of(RewardConfig), "strength": part,
                     "direction": part})
+    for name in PARTS:
+        a = getattr(preset, name).anfis
+        if a is not None and len(a.context) != len(a.context_ranges):
+            raise PresetError(f"{where}: {name}.anfis.context_ranges: expected one range per context state "
+                              f"({len(a.context)}), got {len(a.context_ranges)}")
     return dataclasses.replace(preset, source=where)

@@ -32,7 +32,7 @@ from controllers import persistence
 from controllers.anfis import ANFIS
 from controllers.fql import FuzzyQLearner
 from controllers.fuzzy import RuleBase
-from controllers.presets import PartConfig, Preset
+from controllers.presets import CONTEXT_STATES, PartConfig, Preset
 
 DISTANCE_DM = ("distance", [3.0, 23.3, 44.6, 65.3, 86.0], ["VeryShort", "Short", "Normal", "Long", "VeryLong"])
 GRASS = ("grass", [0.0, 0.5, 1.0], ["Fast", "Normal", "Slow"])
@@ -42,6 +42,7 @@ HILL_LOCATION = ("hill_location", [-1.0, 0.0, 1.0], ["Left", "Middle", "Right"])
 
 # Which observed states (indices into s1..s5) each part's rules read, in rule-base order.
 PART_STATES = {"strength": (0, 1, 2), "direction": (3, 4, 2)}
+STATE_INDEX = {name: i for i, name in enumerate(CONTEXT_STATES)}  # an ANFIS context name -> index into s1..s5
 PART_VARIABLES = {"strength": (DISTANCE_DM, GRASS, INCLINATION), "direction": (DIRECTION_DEG, HILL_LOCATION, INCLINATION)}
 MIN_ROLL_FRACTION = 0.05
 TURNED_BACK_M = 0.05  # a ball whose furthest reach is this far beyond where it ended had turned back
@@ -76,10 +77,16 @@ class AgentPart:
             self._command_low = self.command_limits[0]
             self._command_span = self.command_limits[1] - self.command_limits[0]
             self._covariance_reset = a.covariance_reset
-            self.anfis = ANFIS(1, a.words, [(0.0, 1.0)], learning_rate=a.learning_rate,
-                               forgetting=a.forgetting, s0=a.s0, mode=a.mode)
-            # The prior y = k x + m, rewritten for normalised input and output.
-            self.anfis.init_linear(a.prior_slope * self._decision_span / self._command_span,
+            self._context_index = [STATE_INDEX[c] for c in a.context]
+            self._context_low = np.array([low for low, _ in a.context_ranges])
+            self._context_span = np.array([high - low for low, high in a.context_ranges])
+            n_inputs = 1 + len(a.context)
+            self.anfis = ANFIS(n_inputs, [a.words] + [a.context_words] * len(a.context), [(0.0, 1.0)] * n_inputs,
+                               learning_rate=a.learning_rate, forgetting=a.forgetting, s0=a.s0, mode=a.mode)
+            self._last_input: np.ndarray | None = None  # the ANFIS input of the last act, learned on next
+            # The prior y = k x + m, rewritten for normalised input and output; flat in the context.
+            slope = a.prior_slope * self._decision_span / self._command_span
+            self.anfis.init_linear([slope] + [0.0] * len(a.context),
                                    (a.prior_slope * self._decision_low + a.prior_intercept - self._command_low)
                                    / self._command_span)
         self._state_index = list(PART_STATES[name])
@@ -97,15 +104,18 @@ class AgentPart:
     def part_states(self, states: np.ndarray) -> np.ndarray:
         return states[self._state_index]
 
-    def _anfis_input(self, decision: float) -> list[float]:
-        return [float(np.clip((decision - self._decision_low) / self._decision_span, 0.0, 1.0))]
+    def _anfis_input(self, decision: float, states: np.ndarray) -> np.ndarray:
+        """The decision and the context states, each scaled from its range to [0, 1]."""
+        context = (states[self._context_index] - self._context_low) / self._context_span
+        return np.clip(np.concatenate([[(decision - self._decision_low) / self._decision_span], context]), 0.0, 1.0)
 
     def act(self, states: np.ndarray, rng: np.random.Generator, *, explore: bool = True) -> PartDecision:
         decision, info = self.fql.act(self.part_states(states), rng, explore=explore)
         if self.anfis is None:
             raw = float(decision)
         else:
-            raw = self._command_low + self._command_span * float(self.anfis.predict(self._anfis_input(decision)))
+            self._last_input = self._anfis_input(decision, states)
+            raw = self._command_low + self._command_span * float(self.anfis.predict(self._last_input))
         command = float(np.clip(raw, *self.command_limits))
         self.last_decision = PartDecision(float(decision), float(info["q"]), command, info["alpha_norm"])
         return self.last_decision
@@ -117,7 +127,7 @@ class AgentPart:
             target = (float(np.clip(desired_command, *self.command_limits)) - self._command_low) / self._command_span
             if self._covariance_reset:
                 self.anfis.reset_covariance()
-            self.anfis.partial_fit(self._anfis_input(self.last_decision.decision), target)
+            self.anfis.partial_fit(self._last_input, target)
 
     def state_dict(self) -> dict:
         state = {f"fql.{k}": v for k, v in self.fql.state_dict().items()}

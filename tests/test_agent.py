@@ -98,6 +98,26 @@ def test_miss_from_picks_where_the_miss_is_read(tmp_path, miss_from, expected_sw
     assert desired["direction"] == pytest.approx(aim - (10.0 if miss_from == "rest" else 2.0))
 
 
+def test_context_inputs_let_one_map_hold_two_greens():
+    """`general` feeds grass and hill to the strength ANFIS: it starts as the flat prior everywhere,
+    and what it learns on a slow green moves the command on a fast green much less."""
+    learner = agent("general")
+    assert learner.parts["strength"].anfis.n_inputs == 3 and learner.parts["direction"].anfis.n_inputs == 3
+    slow, fast = TABLE3_STATE.copy(), TABLE3_STATE.copy()
+    slow[1], fast[1] = 1.0, 0.0  # s2: slow grass, fast grass
+    prior = 0.2 * 5.14 + 0.75
+    assert learner.act(fast)["strength"].command == pytest.approx(prior, rel=1e-6)
+    swing = learner.act(slow)["strength"].command
+    assert swing == pytest.approx(prior, rel=1e-6)
+    for _ in range(3):  # the slow green needs a harder swing: it rolled half the putt each time
+        learner.learn(slow, rewards={"strength": -0.5, "direction": 0.0}, stop_reason="at_rest", putt_length_m=5.14,
+                      rolled_along_m=0.5 * (5.14 + 0.4), miss_bearing_deg=0.0)
+        swing = learner.act(slow)["strength"].command
+    on_fast = learner.act(fast)["strength"].command
+    assert swing > 1.5 * prior
+    assert abs(on_fast - prior) < 0.5 * (swing - prior)
+
+
 def test_save_and_load_restore_decisions_exactly(tmp_path):
     """Learned q, ANFIS, corrector memory and random state survive a file round trip."""
     trained = agent("thesis_2x2_3words", seed=3)
@@ -133,6 +153,13 @@ BASE = (PRESETS_DIR / "thesis_2x2_3words.toml").read_text()
     (lambda s: s.replace("dead_zone = 0.02\n", ""), "reward.dead_zone"),
     (lambda s: s.replace("words = 3", "words = 3.5", 1), "strength.anfis.words"),
     (lambda s: s + "\n[strength", "toml"),
+    (lambda s: s.replace("input_range = [0.2, 10.0]", 'input_range = [0.2, 10.0]\ncontext = ["stimp"]'),
+     "strength.anfis.context"),
+    (lambda s: s.replace("input_range = [0.2, 10.0]", 'input_range = [0.2, 10.0]\ncontext = ["grass"]'),
+     "strength.anfis.context_ranges"),
+    (lambda s: s.replace("input_range = [0.2, 10.0]", 'input_range = [0.2, 10.0]\ncontext = ["grass"]\n'
+                                                      'context_ranges = [[1.0, 0.0]]'),
+     "strength.anfis.context_ranges"),
 ])
 def test_bad_preset_names_the_file_and_the_field(tmp_path, edit, field):
     path = tmp_path / "bad.toml"
