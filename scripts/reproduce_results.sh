@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
 # Every experiment behind docs/RESULTS.md "The integrated agent and the thesis's experiments",
 # with its seeds (seeds 0..runs-1). Each command resumes where it stopped when run again; the
-# results go to runs/NAME/. On the shared 2-core machine the first three took about 1.5 hours.
+# results go to runs/NAME/. On the shared 2-core machine they took about 2 hours in all.
 # Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
 workers="${1:-2}"
 run() { echo "== putter experiment $*" >&2; /usr/bin/time -f "   wall %e s" putter experiment "$@" --workers "$workers"; }
 run table5 --runs 500 --episodes 5 --out runs/table5
 run generalize --runs 200 --out runs/generalize
+run generalize --preset general --runs 200 --out runs/generalize_general
 run table6 --runs 500 --episodes 1 --out runs/table6
-run table5 --preset tuned --runs 200 --episodes 5 --out runs/tuned
-run one_by_one --runs 100 --episodes 5 --out runs/one_by_one
+run one_by_one --runs 50 --episodes 5 --out runs/one_by_one
 run transfer --runs 20 --episodes 5 --max-putts 300 --out runs/transfer
+run table5 --preset tuned --runs 200 --episodes 5 --out runs/tuned
 run baselines --runs 20 --max-putts 150 --out runs/baselines
-run table4 --runs 2 --episodes 1 --out runs/table4
+run table4 --runs 6 --episodes 1 --out runs/table4
