@@ -23,7 +23,7 @@ PRESETS_DIR = Path(__file__).resolve().parent / "presets"
 PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")
 ANFIS_MODES = ("hybrid", "gd", "lse_then_gd", "lse")
-CORRECTIONS = ("proportional", "secant", "broyden")
+CORRECTIONS = ("proportional", "secant")
 MISS_SOURCES = ("rest", "path")
 CONTEXT_STATES = ("distance", "grass", "inclination", "direction", "hill_location")  # s1..s5
 
@@ -76,9 +76,7 @@ class PartConfig:
     added to the direction word). "absolute": the singletons are the decision values themselves.
     `correction_gain` and `max_correction` shape the desired command estimated from a miss
     (controllers.putting_agent.MissCorrector): strength as a factor of at most
-    1 + max_correction either way, direction as at most max_correction degrees. `correction`
-    "proportional" or "secant" corrects each part alone (MissCorrector); "broyden", set in both
-    parts, corrects them jointly (JointCorrector). Strength only:
+    1 + max_correction either way, direction as at most max_correction degrees. Strength only:
     `aim_past_hole_m` makes the desired roll end that far past the hole ("never up, never in").
     `miss_from` "rest": the miss is read where the ball stopped (THESIS.md §4); "path": from its
     whole path, the furthest reach along the line (strength) and the bearing where it passed
@@ -200,9 +198,6 @@ def load_preset(name_or_path: str | Path) -> Preset:
     preset = _take(table, Preset, where, "",
                    {"fql": table_of(FQLConfig), "reward": table_of(RewardConfig), "strength": part,
                     "direction": part})
-    if (preset.strength.correction == "broyden") != (preset.direction.correction == "broyden"):
-        raise PresetError(f"{where}: direction.correction: \"broyden\" corrects both parts jointly; "
-                          f"set it in both or neither (strength: {preset.strength.correction!r})")
     for name in PARTS:
         a = getattr(preset, name).anfis
         if a is not None and len(a.context) != len(a.context_ranges):

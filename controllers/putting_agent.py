@@ -170,12 +170,6 @@ class MissCorrector:
         low, high = (k * self.nominal_slope for k in self.SLOPE_RANGE)
         return measured if low <= measured <= high else self.nominal_slope
 
-    def memory(self):
-        return self.previous
-
-    def restore(self, memory) -> None:
-        self.previous = memory
-
     def desired(self, situation: list, u: float, e: float | None) -> float:
         """Desired u; e None means this putt says nothing about this part, so u is kept."""
         if e is None:
@@ -183,59 +177,6 @@ class MissCorrector:
         step = self.config.correction_gain * e / self._slope(situation, u, e)
         self.previous = [situation, u, e]
         return u - float(np.clip(step, -self.max_step, self.max_step))
-
-
-class JointCorrector:
-    """Both parts' desired commands from one two-dimensional Broyden step (correction "broyden").
-
-    On a side slope the swing speed moves the break, so each miss e = (strength, direction)
-    depends on both commands u = (log swing, yaw). The Jacobian de/du is kept in units where the
-    nominal one (MissCorrector's slopes 2 and 1) is the identity, starts there in every new
-    situation, and after each putt with both misses informative gets Broyden's rank-one update
-    (the "good" update: the secant condition along the last step). A Jacobian no longer shaped
-    like a putting green's (a diagonal term outside MissCorrector.SLOPE_RANGE, or a determinant
-    below MIN_DETERMINANT) is reset to the identity. A putt that says nothing about strength
-    steps the direction alone with the current diagonal term.
-    """
-
-    MIN_DETERMINANT = 0.04
-
-    def __init__(self, configs: tuple[PartConfig, PartConfig], *, nominal_slopes, max_steps):
-        self.nominal = np.asarray(nominal_slopes, dtype=float)
-        self.gains = np.array([c.correction_gain for c in configs])
-        self.max_steps = np.asarray(max_steps, dtype=float)
-        self.jacobian = np.eye(2)
-        self.previous: list | None = None  # [situation, u, e] of the last fully informative putt
-
-    def memory(self) -> dict:
-        return {"previous": self.previous, "jacobian": self.jacobian.tolist()}
-
-    def restore(self, memory: dict) -> None:
-        self.previous, self.jacobian = memory["previous"], np.asarray(memory["jacobian"], dtype=float)
-
-    def _trusted(self, jacobian: np.ndarray) -> bool:
-        low, high = MissCorrector.SLOPE_RANGE
-        diagonal = np.diag(jacobian)
-        return bool(np.all((low <= diagonal) & (diagonal <= high)) and np.linalg.det(jacobian) >= self.MIN_DETERMINANT)
-
-    def desired(self, situation: list, u, e) -> np.ndarray:
-        """Desired u for the misses e (an entry None: not informative for that part)."""
-        u = np.asarray(u, dtype=float)
-        if e[0] is None:
-            step = np.array([0.0, 0.0 if e[1] is None else self.gains[1] * e[1] / self.jacobian[1, 1]])
-            return u - np.clip(step / self.nominal, -self.max_steps, self.max_steps)
-        e = np.array([e[0], 0.0 if e[1] is None else e[1]])
-        z = u * self.nominal  # units where the nominal Jacobian is the identity
-        if self.previous is None or self.previous[0] != situation:
-            self.jacobian = np.eye(2)
-        else:
-            dz = z - np.asarray(self.previous[1]) * self.nominal
-            if dz @ dz > 1e-12:
-                updated = self.jacobian + np.outer(e - np.asarray(self.previous[2]) - self.jacobian @ dz, dz) / (dz @ dz)
-                self.jacobian = updated if self._trusted(updated) else np.eye(2)
-        self.previous = [situation, u.tolist(), e.tolist()]
-        step = self.gains * np.linalg.solve(self.jacobian, e) / self.nominal
-        return u - np.clip(step, -self.max_steps, self.max_steps)
 
 
 def part_misses(*, stop_reason: str, putt_length_m: float, rolled_along_m: float, miss_bearing_deg: float,
@@ -266,15 +207,11 @@ class PuttingAgent:
         self.rng = rng
         self.parts = {name: AgentPart(name, getattr(preset, name), preset.fql, command_limits[name])
                       for name in ("strength", "direction")}
-        max_steps = (float(np.log1p(preset.strength.max_correction)), preset.direction.max_correction)
-        if preset.strength.correction == "broyden":
-            self.correctors = {"joint": JointCorrector((preset.strength, preset.direction), nominal_slopes=(2.0, 1.0),
-                                                       max_steps=max_steps)}
-        else:
-            self.correctors = {
-                "strength": MissCorrector(preset.strength, nominal_slope=2.0, max_step=max_steps[0]),
-                "direction": MissCorrector(preset.direction, nominal_slope=1.0, max_step=max_steps[1]),
-            }
+        self.correctors = {
+            "strength": MissCorrector(preset.strength, nominal_slope=2.0,
+                                      max_step=float(np.log1p(preset.strength.max_correction))),
+            "direction": MissCorrector(preset.direction, nominal_slope=1.0, max_step=preset.direction.max_correction),
+        }
 
     def act(self, states, *, explore: bool = True) -> dict[str, PartDecision]:
         """Each part's decision and motor command for observed states s1..s5."""
@@ -302,14 +239,13 @@ class PuttingAgent:
                              turned_back=strength_from == "path"
                              and observed["path"][0] > MIN_ROLL_FRACTION * putt_length_m
                              and observed["path"][0] - rolled_along_m > TURNED_BACK_M)
-        swing, yaw = (self.parts[name].last_decision.command for name in ("strength", "direction"))
-        if "joint" in self.correctors:
-            log_swing, desired_yaw = self.correctors["joint"].desired(
-                situation, [np.log(swing), yaw], [misses["strength"], misses["direction"]])
-        else:
-            log_swing = self.correctors["strength"].desired(situation, np.log(swing), misses["strength"])
-            desired_yaw = self.correctors["direction"].desired(situation, yaw, misses["direction"])
-        desired = {"strength": float(np.exp(log_swing)), "direction": float(desired_yaw)}
+        swing = self.parts["strength"].last_decision.command
+        desired = {
+            "strength": float(np.exp(self.correctors["strength"].desired(situation, np.log(swing),
+                                                                         misses["strength"]))),
+            "direction": self.correctors["direction"].desired(situation, self.parts["direction"].last_decision.command,
+                                                              misses["direction"]),
+        }
         for name, part in self.parts.items():
             part.learn(rewards[name], states, stop_reason == "holed", desired[name])
         return desired
@@ -322,7 +258,7 @@ class PuttingAgent:
     def state_dict(self) -> dict:
         state = {"version": STATE_VERSION, "preset": json.dumps(self.preset.to_dict()),
                  "rng_state": json.dumps(self.rng.bit_generator.state),
-                 "correctors": json.dumps({name: c.memory() for name, c in self.correctors.items()})}
+                 "correctors": json.dumps({name: c.previous for name, c in self.correctors.items()})}
         for name, part in self.parts.items():
             state.update({f"{name}.{k}": v for k, v in part.state_dict().items()})
         return state
@@ -337,8 +273,8 @@ class PuttingAgent:
             except (KeyError, ValueError) as error:
                 raise ValueError(f"learned {name} part does not fit preset {self.preset.name!r}: {error}") from None
         self.rng.bit_generator.state = json.loads(state["rng_state"])
-        for name, memory in json.loads(state["correctors"]).items():
-            self.correctors[name].restore(memory)
+        for name, previous in json.loads(state["correctors"]).items():
+            self.correctors[name].previous = previous
 
     def save(self, path) -> None:
         persistence.save_state(path, self.state_dict(), kind=self.KIND)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from controllers.presets import PRESETS_DIR, PresetError, load_preset
-from controllers.putting_agent import JointCorrector, MissCorrector, PuttingAgent, part_misses
+from controllers.putting_agent import MissCorrector, PuttingAgent, part_misses
 
 LIMITS = {"strength": (0.1, 5.0), "direction": (-180.0, 180.0)}
 TABLE3_STATE = np.array([51.4, 0.5, 0.195, 122.85, -0.61])  # THESIS.md §1
@@ -118,58 +118,22 @@ def test_context_inputs_let_one_map_hold_two_greens():
     assert abs(on_fast - prior) < 0.5 * (swing - prior)
 
 
-def test_broyden_correction_solves_a_coupled_green():
-    """A side slope: the swing moves the break. e = A (u - u*) with a coupled A; the proportional
-    step diverges, the joint Broyden step lands within 1e-6 in a few putts."""
-    preset = load_preset("tuned")
-    a = np.array([[2.0, 0.1], [-40.0, 3.0]])  # per unit of log swing the bearing moves 40 deg
-    root = np.array([np.log(2.0), 95.0])
-    joint = JointCorrector((preset.strength, preset.direction), nominal_slopes=(2.0, 1.0), max_steps=(0.4, 20.0))
-    u = np.array([np.log(1.6), 100.0])
-    for putt in range(12):
-        e = a @ (u - root)
-        if np.abs(e).max() < 1e-6:
-            break
-        u = joint.desired([1], u, list(e))
-    assert putt <= 8 and np.abs(a @ (u - root)).max() < 1e-6
-    proportional = [MissCorrector(preset.strength, nominal_slope=2.0, max_step=0.4),
-                    MissCorrector(preset.direction, nominal_slope=1.0, max_step=20.0)]
-    u = np.array([np.log(1.6), 100.0])
-    for putt in range(12):
-        e = a @ (u - root)
-        u = np.array([c.desired([1], float(x), float(m)) for c, x, m in zip(proportional, u, e)])
-    assert np.abs(a @ (u - root)).max() > 1.0  # the uncoupled nominal step never settles here
-
-
-def test_broyden_must_be_set_in_both_parts(tmp_path):
-    text = (PRESETS_DIR / "tuned.toml").read_text().replace('correction = "secant"', 'correction = "broyden"', 1)
-    (tmp_path / "half.toml").write_text(text)
-    with pytest.raises(PresetError, match="half.toml: direction.correction: \"broyden\" corrects both parts"):
-        load_preset(tmp_path / "half.toml")
-
-
-@pytest.mark.parametrize("correction", ["proportional", "broyden"])
-def test_save_and_load_restore_decisions_exactly(tmp_path, correction):
-    """Learned q, ANFIS, corrector memory (a Broyden Jacobian too) and random state survive a file round trip."""
-    text = (PRESETS_DIR / "thesis_2x2_3words.toml").read_text()
-    (tmp_path / "p.toml").write_text(text.replace('correction = "proportional"', f'correction = "{correction}"'))
-    preset = load_preset(tmp_path / "p.toml")
-    trained = PuttingAgent(preset, np.random.default_rng(3), command_limits=LIMITS)
+def test_save_and_load_restore_decisions_exactly(tmp_path):
+    """Learned q, ANFIS, corrector memory and random state survive a file round trip."""
+    trained = agent("thesis_2x2_3words", seed=3)
     for putt in range(5):
         trained.act(TABLE3_STATE)
         trained.learn(TABLE3_STATE, rewards={"strength": -0.3, "direction": -0.6}, stop_reason="at_rest",
-                      putt_length_m=5.14, rolled_along_m=4.0 + 0.1 * putt, miss_bearing_deg=3.0 - putt * putt)
+                      putt_length_m=5.14, rolled_along_m=4.0 + 0.1 * putt, miss_bearing_deg=3.0 - putt)
     trained.save(tmp_path / "learned.npz")
-    restored = PuttingAgent(preset, np.random.default_rng(99), command_limits=LIMITS)
+    restored = agent("thesis_2x2_3words", seed=99)
     restored.load(tmp_path / "learned.npz")
-    assert {k: c.memory() for k, c in restored.correctors.items()} == {k: c.memory() for k, c in trained.correctors.items()}
-    assert list(restored.correctors) == (["joint"] if correction == "broyden" else ["strength", "direction"])
-    for putt in range(5):
+    for _ in range(5):
         a, b = trained.act(TABLE3_STATE), restored.act(TABLE3_STATE)
         assert {k: (d.decision, d.command) for k, d in a.items()} == {k: (d.decision, d.command) for k, d in b.items()}
         for learner in (trained, restored):
             learner.learn(TABLE3_STATE, rewards={"strength": -0.1, "direction": -0.2}, stop_reason="at_rest",
-                          putt_length_m=5.14, rolled_along_m=5.0 - 0.2 * putt, miss_bearing_deg=1.0 + putt)
+                          putt_length_m=5.14, rolled_along_m=5.0, miss_bearing_deg=1.0)
 
 
 def test_learned_file_for_another_preset_is_refused(tmp_path):
