@@ -72,7 +72,10 @@ def test_killed_experiment_resumes_and_loses_no_run(tmp_path):
     out = tmp_path / "exp"
     command = [sys.executable, "-m", "putter.cli", "experiment", "table5", "--preset", "tuned", "--runs", "4",
                "--workers", "1", "--episodes", "1", "--max-putts", "40", "--out", str(out)]
-    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # A shell's background job starts with SIGINT ignored, and Python then keeps ignoring it: restore
+    # the default in the child so that Ctrl-C reaches the experiment wherever the tests are run.
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     csv_path = out / "runs.csv"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and (not csv_path.exists() or len(csv_path.read_text().splitlines()) < 3):
