@@ -61,9 +61,9 @@ class ANFISConfig:
     # Reset RLS's covariance to s0 I before every update: each step then moves the output at the
     # current decision onto its target (no averaging over past targets, and no wind-up).
     covariance_reset: bool = False
-    # Observed states fed to the ANFIS beside the decision (names from controllers.putting_agent
-    # STATE_INDEX), each scaled from its range to [0, 1] and split by `context_words` bells, so that
-    # one command map can hold different greens (the thesis's ANFIS reads the decision alone).
+    # Observed states fed to the ANFIS beside the decision (names from CONTEXT_STATES), each scaled
+    # from its range to [0, 1] and split by `context_words` bells, so that one command map can hold
+    # different greens (the thesis's ANFIS reads the decision alone).
     context: tuple[str, ...] = ()
     context_ranges: tuple[tuple[float, float], ...] = ()
     context_words: int = 2

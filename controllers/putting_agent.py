@@ -181,17 +181,21 @@ class MissCorrector:
 
 
 def part_misses(*, stop_reason: str, putt_length_m: float, rolled_along_m: float, miss_bearing_deg: float,
-                aim_past_hole_m: float, turned_back: bool = False) -> dict[str, float | None]:
+                aim_past_hole_m: float, rested_along_m: float | None = None) -> dict[str, float | None]:
     """Each part's miss e (see MissCorrector); None where the putt is not informative for a part.
 
+    `rolled_along_m` is the ball's reach along the start->hole line (where it stopped, or the
+    furthest point of its path); `rested_along_m` where it stopped (the reach when not given).
     A holed putt has no miss. A ball that ran off the side of the green short of the hole says
-    nothing about strength, unless it had turned back first (`turned_back`: its reach
-    `rolled_along_m` was then measured on the green). The strength goal is the putt length plus
-    aim_past_hole_m.
+    nothing about strength, unless it had turned back first: its reach, more than TURNED_BACK_M
+    beyond where it ended, was then measured on the green. The strength goal is the putt length
+    plus aim_past_hole_m.
     """
     if stop_reason == "holed":
         return {"strength": 0.0, "direction": 0.0}
     rolled = max(rolled_along_m, MIN_ROLL_FRACTION * putt_length_m)
+    turned_back = rested_along_m is not None and rolled_along_m - rested_along_m > TURNED_BACK_M \
+        and rolled_along_m > MIN_ROLL_FRACTION * putt_length_m
     informative = stop_reason != "off_green" or rolled > putt_length_m or turned_back
     strength = float(np.log(rolled / (putt_length_m + aim_past_hole_m))) if informative else None
     return {"strength": strength, "direction": float(miss_bearing_deg)}
@@ -232,14 +236,10 @@ class PuttingAgent:
         observed = {"rest": (rolled_along_m, miss_bearing_deg),
                     "path": (rolled_along_m if furthest_along_m is None else furthest_along_m,
                              miss_bearing_deg if nearest_bearing_miss_deg is None else nearest_bearing_miss_deg)}
-        strength_from = self.preset.strength.miss_from
         misses = part_misses(stop_reason=stop_reason, putt_length_m=putt_length_m,
-                             rolled_along_m=observed[strength_from][0],
+                             rolled_along_m=observed[self.preset.strength.miss_from][0],
                              miss_bearing_deg=observed[self.preset.direction.miss_from][1],
-                             aim_past_hole_m=self.preset.strength.aim_past_hole_m,
-                             turned_back=strength_from == "path"
-                             and observed["path"][0] > MIN_ROLL_FRACTION * putt_length_m
-                             and observed["path"][0] - rolled_along_m > TURNED_BACK_M)
+                             aim_past_hole_m=self.preset.strength.aim_past_hole_m, rested_along_m=rolled_along_m)
         swing = self.parts["strength"].last_decision.command
         desired = {
             "strength": float(np.exp(self.correctors["strength"].desired(situation, np.log(swing),

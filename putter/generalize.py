@@ -4,9 +4,9 @@ held-out greens it never saw: the first-putt hole rate and the putts to hole, by
 Training greens are drawn from seeds TRAIN_SEED_BASE + k, held-out greens from
 HELDOUT_SEED_BASE + j. Both draw the hole at a putt length within one of the distance bins in
 turn (green k or j gets bin k % 4 or j % 4, `DRAW_LENGTHS_M`), so that every bin is populated
-and the training greens come from the same distribution as the held-out ones. Each held-out green starts from the same trained agent (its
-state is restored after each), plays one episode, and appends a row to heldout.csv, so a
-killed run resumes where it stopped.
+and the training greens come from the same distribution as the held-out ones. Each held-out
+green starts from the same trained agent (its state is restored after each), plays one episode,
+and appends a row to heldout.csv, so a killed run resumes where it stopped.
 """
 
 from __future__ import annotations

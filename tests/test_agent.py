@@ -50,10 +50,13 @@ def test_part_misses():
     misses = part_misses(stop_reason="off_green", putt_length_m=4.0, rolled_along_m=2.0, miss_bearing_deg=30.0,
                          aim_past_hole_m=0.4)
     assert misses["strength"] is None
-    # ...unless it had turned back first: its reach was then measured on the green.
+    # ...unless it had turned back first (reached 2 m, ended at 0.5 m): its reach was measured on the green.
     misses = part_misses(stop_reason="off_green", putt_length_m=4.0, rolled_along_m=2.0, miss_bearing_deg=30.0,
-                         aim_past_hole_m=0.0, turned_back=True)
+                         aim_past_hole_m=0.0, rested_along_m=0.5)
     assert misses["strength"] == pytest.approx(np.log(0.5))
+    # A ball sent backwards off the green never turned back: its reach is the start.
+    assert part_misses(stop_reason="off_green", putt_length_m=4.0, rolled_along_m=0.0, miss_bearing_deg=170.0,
+                       aim_past_hole_m=0.0, rested_along_m=-1.0)["strength"] is None
     assert part_misses(stop_reason="holed", putt_length_m=4.0, rolled_along_m=4.0, miss_bearing_deg=0.0,
                        aim_past_hole_m=0.4) == {"strength": 0.0, "direction": 0.0}
 
