@@ -7,6 +7,7 @@ the green, or the time limit passed.
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import enum
 import math
@@ -120,7 +121,10 @@ def path_miss_of(start_xy, hole_xy, path_xy) -> tuple[float, float]:
 
 class PuttSimulator:
     """Plays putts on one green. Every putt starts from the same reset state, so the
-    same command gives a bit-identical result.
+    same command gives a bit-identical result; the last `result_cache_size` results are
+    therefore kept and a repeated command is answered from them (a trained agent repeats
+    its holing command in every later episode). The cache assumes the model is not edited
+    between putts: pass `result_cache_size=0` to a simulator whose model you change.
 
     Args:
       green: a `putter.greens.Green`.
@@ -128,10 +132,11 @@ class PuttSimulator:
       time_limit_s: simulated time after which a putt stops as `timeout`.
       rest_speed_mps: the ball is at rest below this speed...
       rest_duration_s: ...held for this long.
+      result_cache_size: how many recent putts' results to keep for repeated commands (0: none).
     """
 
     def __init__(self, green, *, settings: SceneSettings = SceneSettings(), time_limit_s: float = 30.0,
-                 rest_speed_mps: float = 0.005, rest_duration_s: float = 0.3):
+                 rest_speed_mps: float = 0.005, rest_duration_s: float = 0.3, result_cache_size: int = 64):
         self.scene: Scene = build_scene(green, settings)
         self.green = green
         self.model = self.scene.model
@@ -139,6 +144,8 @@ class PuttSimulator:
         self.time_limit_s = time_limit_s
         self.rest_speed_mps = rest_speed_mps
         self.rest_duration_s = rest_duration_s
+        self.result_cache_size = result_cache_size
+        self._results: collections.OrderedDict[tuple[float, float], PuttResult] = collections.OrderedDict()
         self._hole = np.asarray(green.hole_m, float)
         self._start = np.asarray(green.start_m, float)
         self._on_green = OnGreenMask(green, settings.cell_m)
@@ -192,10 +199,22 @@ class PuttSimulator:
         """Swing at `swing_radps` (velocity motor) aimed at `direction_deg` (direction motor)."""
         swing_radps, direction_deg = float(swing_radps), float(direction_deg)
         self.check_command(swing_radps, direction_deg)
+        key = (swing_radps, direction_deg)
+        if key in self._results:
+            self._results.move_to_end(key)
+            return self._results[key]
         self._reset(swing_radps, direction_deg)
         samples = _Samples(self)
         self._swing(samples)
-        return self._roll(samples, swing_radps, direction_deg)
+        result = self._roll(samples, swing_radps, direction_deg)
+        if self.result_cache_size > 0:
+            for value in vars(result).values():
+                if isinstance(value, np.ndarray):
+                    value.flags.writeable = False  # shared by every caller that repeats the command
+            self._results[key] = result
+            if len(self._results) > self.result_cache_size:
+                self._results.popitem(last=False)
+        return result
 
     def release(self, position_m, velocity_mps) -> PuttResult:
         """Set the ball down at `position_m` (x, y) already rolling at `velocity_mps` (vx, vy),

@@ -106,7 +106,7 @@ def main() -> None:
     parser.add_argument("--long", type=int, default=0, metavar="N", help="also measure a long run of N putts")
     parser.add_argument("--long-rate", type=float, default=40.0, help="putts per second of wall time in --long")
     args = parser.parse_args()
-    sim = PuttSimulator(load_green(resolve_green(args.green)))
+    sim = PuttSimulator(load_green(resolve_green(args.green)), result_cache_size=0)  # repeats are timed too
     putts = fixed_putts(sim)
     ours, raw = [], []
     for _ in range(args.repeats):

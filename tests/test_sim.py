@@ -12,15 +12,28 @@ ARRAYS = ("final_position_m", "times_s", "ball_positions_m", "ball_quats_wxyz", 
 
 
 def test_same_command_gives_bit_identical_results(bundled_sims):
-    sim = bundled_sims["single_hill"]
+    sim = PuttSimulator(bundled_sims["single_hill"].green, result_cache_size=0)  # every putt simulated
     first = sim.putt(1.7, 110.0)
     sim.putt(0.8, 60.0)  # an unrelated putt in between must leave no trace
     again = sim.putt(1.7, 110.0)
+    assert again is not first
     fresh = PuttSimulator(sim.green).putt(1.7, 110.0)
     for other in (again, fresh):
         assert other.summary() == first.summary()
         for name in ARRAYS:
             assert np.array_equal(getattr(other, name), getattr(first, name)), name
+
+
+def test_repeated_command_is_answered_from_the_result_cache(short_flat_sim):
+    sim = PuttSimulator(short_flat_sim.green, result_cache_size=2)
+    first = sim.putt(0.7, 90.0)
+    assert sim.putt(0.7, 90.0) is first
+    with pytest.raises(ValueError, match="read-only"):
+        first.final_position_m[0] = 0.0  # a shared result cannot be edited by one of its callers
+    sim.putt(0.71, 90.0)
+    sim.putt(0.72, 90.0)  # the cache holds two: the oldest, 0.7, is dropped
+    replayed = sim.putt(0.7, 90.0)
+    assert replayed is not first and replayed.summary() == first.summary()
 
 
 def test_short_putt_comes_to_rest_on_the_green(short_flat_sim):
