@@ -23,7 +23,7 @@ PRESETS_DIR = Path(__file__).resolve().parent / "presets"
 PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")
 ANFIS_MODES = ("hybrid", "gd", "lse_then_gd", "lse")
-CORRECTIONS = ("proportional", "secant")
+CORRECTIONS = ("proportional", "secant", "bracketed")
 MISS_SOURCES = ("rest", "path")
 CONTEXT_STATES = ("distance", "grass", "inclination", "direction", "hill_location")  # s1..s5
 
@@ -67,6 +67,10 @@ class ANFISConfig:
     context: tuple[str, ...] = ()
     context_ranges: tuple[tuple[float, float], ...] = ()
     context_words: int = 2
+    # Strength only: the ANFIS reads the decision (an intended roll, m) as the roll it would be on
+    # a 10 ft green, d * 10 / stimp with the stimp read back from s2: on flat ground the roll
+    # grows with the stimp at a given speed, so one command map then serves every grass speed.
+    grass_scaled: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -198,6 +202,8 @@ def load_preset(name_or_path: str | Path) -> Preset:
     preset = _take(table, Preset, where, "",
                    {"fql": table_of(FQLConfig), "reward": table_of(RewardConfig), "strength": part,
                     "direction": part})
+    if preset.direction.anfis is not None and preset.direction.anfis.grass_scaled:
+        raise PresetError(f"{where}: direction.anfis.grass_scaled: only the strength part's decision is a roll")
     for name in PARTS:
         a = getattr(preset, name).anfis
         if a is not None and len(a.context) != len(a.context_ranges):

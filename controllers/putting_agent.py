@@ -48,6 +48,14 @@ PART_VARIABLES = {"strength": (DISTANCE_DM, GRASS, INCLINATION), "direction": (D
 MIN_ROLL_FRACTION = 0.05
 TURNED_BACK_M = 0.05  # a ball whose furthest reach is this far beyond where it ended had turned back
 STATE_VERSION = 1
+GRASS_STIMP_FT = (13.0, 7.0)  # the stimp at s2 = 0 (Fast) and s2 = 1 (Slow): putter.observations
+REFERENCE_STIMP_FT = 10.0
+
+
+def stimp_from_grass(grass: float) -> float:
+    """Invert s2 = (13 - stimp) / 6 (THESIS.md §1, putter.observations)."""
+    fast, slow = GRASS_STIMP_FT
+    return fast + (slow - fast) * grass
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,6 +86,7 @@ class AgentPart:
             self._command_low = self.command_limits[0]
             self._command_span = self.command_limits[1] - self.command_limits[0]
             self._covariance_reset = a.covariance_reset
+            self._grass_scaled = a.grass_scaled
             self._context_index = [STATE_INDEX[c] for c in a.context]
             self._context_low = np.array([low for low, _ in a.context_ranges])
             self._context_span = np.array([high - low for low, high in a.context_ranges])
@@ -106,7 +115,10 @@ class AgentPart:
         return states[self._state_index]
 
     def _anfis_input(self, decision: float, states: np.ndarray) -> np.ndarray:
-        """The decision and the context states, each scaled from its range to [0, 1]."""
+        """The decision (grass_scaled: as a roll on a 10 ft green) and the context states, each
+        scaled from its range to [0, 1]."""
+        if self._grass_scaled:
+            decision = decision * REFERENCE_STIMP_FT / stimp_from_grass(states[STATE_INDEX["grass"]])
         context = (states[self._context_index] - self._context_low) / self._context_span
         return np.clip(np.concatenate([[(decision - self._decision_low) / self._decision_span], context]), 0.0, 1.0)
 
@@ -150,19 +162,26 @@ class MissCorrector:
     "proportional" assumes the nominal response de/du (2 for strength, as roll distance grows with
     speed squared; 1 for direction): u_d = u - gain e / slope, the thesis's reading. "secant"
     measures the slope from the last two putts of the same situation, falling back to the nominal
-    one when that measurement is not informative.
+    one when that measurement is not informative. "bracketed" is the secant kept inside the
+    bracket of the newest short (e < 0) and long (e > 0) commands, bisecting it when the secant
+    step leaves it (Dekker's safeguard). Where a hill splits the balls left and right the miss
+    jumps across 0, and the plain secant then cycles around the jump.
     """
 
     SLOPE_RANGE = (0.2, 20.0)  # a measured slope outside these multiples of the nominal one is not trusted
+    BRACKET_MARGIN = 0.1  # a secant step this share of the bracket's width from either end is bisected instead
+    STALE_AFTER = 3  # one side replaced this many times in a row: the other side is dropped as stale
 
     def __init__(self, config: PartConfig, *, nominal_slope: float, max_step: float):
         self.config = config
         self.nominal_slope = nominal_slope
         self.max_step = max_step
         self.previous: list | None = None  # [situation, u, e] of the last informative putt
+        # [situation, [u, e] short or None, [u, e] long or None, side replaced last, times in a row]
+        self.bracket: list | None = None
 
     def _slope(self, situation: list, u: float, e: float) -> float:
-        if self.config.correction != "secant" or self.previous is None or self.previous[0] != situation:
+        if self.config.correction == "proportional" or self.previous is None or self.previous[0] != situation:
             return self.nominal_slope
         _, u_prev, e_prev = self.previous
         if abs(u - u_prev) < 1e-9:
@@ -171,13 +190,47 @@ class MissCorrector:
         low, high = (k * self.nominal_slope for k in self.SLOPE_RANGE)
         return measured if low <= measured <= high else self.nominal_slope
 
+    def _update_bracket(self, situation: list, u: float, e: float) -> tuple[list | None, list | None]:
+        """Put (u, e) on its side of the bracket; the newest point wins where the two disagree."""
+        if self.bracket is None or self.bracket[0] != situation:
+            self.bracket = [situation, None, None, None, 0]
+        _, short, long, last_side, in_a_row = self.bracket
+        side = 1 if e < 0 else 2
+        in_a_row = in_a_row + 1 if side == last_side else 1
+        if side == 1:
+            short = [u, e]
+            if long is not None and (long[0] <= u or in_a_row >= self.STALE_AFTER):
+                long = None
+        else:
+            long = [u, e]
+            if short is not None and (short[0] >= u or in_a_row >= self.STALE_AFTER):
+                short = None
+        self.bracket = [situation, short, long, side, in_a_row]
+        return short, long
+
     def desired(self, situation: list, u: float, e: float | None) -> float:
         """Desired u; e None means this putt says nothing about this part, so u is kept."""
         if e is None:
             return u
         step = self.config.correction_gain * e / self._slope(situation, u, e)
         self.previous = [situation, u, e]
-        return u - float(np.clip(step, -self.max_step, self.max_step))
+        proposal = u - float(np.clip(step, -self.max_step, self.max_step))
+        if self.config.correction != "bracketed" or e == 0.0:
+            return proposal
+        short, long = self._update_bracket(situation, u, e)
+        if short is None or long is None:
+            return proposal
+        low, high = short[0], long[0]
+        margin = self.BRACKET_MARGIN * (high - low)
+        return proposal if low + margin < proposal < high - margin else 0.5 * (low + high)
+
+    def state(self) -> dict:
+        return {"previous": self.previous, "bracket": self.bracket}
+
+    def load_state(self, state) -> None:
+        """`state` from `state()`; a bare list is a file saved before brackets (its `previous`)."""
+        state = {"previous": state, "bracket": None} if state is None or isinstance(state, list) else state
+        self.previous, self.bracket = state["previous"], state["bracket"]
 
 
 def part_misses(*, stop_reason: str, putt_length_m: float, rolled_along_m: float, miss_bearing_deg: float,
@@ -259,7 +312,7 @@ class PuttingAgent:
     def state_dict(self) -> dict:
         state = {"version": STATE_VERSION, "preset": json.dumps(self.preset.to_dict()),
                  "rng_state": json.dumps(self.rng.bit_generator.state),
-                 "correctors": json.dumps({name: c.previous for name, c in self.correctors.items()})}
+                 "correctors": json.dumps({name: c.state() for name, c in self.correctors.items()})}
         for name, part in self.parts.items():
             state.update({f"{name}.{k}": v for k, v in part.state_dict().items()})
         return state
@@ -274,8 +327,8 @@ class PuttingAgent:
             except (KeyError, ValueError) as error:
                 raise ValueError(f"learned {name} part does not fit preset {self.preset.name!r}: {error}") from None
         self.rng.bit_generator.state = json.loads(state["rng_state"])
-        for name, previous in json.loads(state["correctors"]).items():
-            self.correctors[name].previous = previous
+        for name, corrector_state in json.loads(state["correctors"]).items():
+            self.correctors[name].load_state(corrector_state)
 
     def save(self, path) -> None:
         persistence.save_state(path, self.state_dict(), kind=self.KIND)

@@ -1,10 +1,12 @@
 """The integrated putting agent and its presets, without MuJoCo."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from controllers.presets import PRESETS_DIR, PresetError, load_preset
-from controllers.putting_agent import MissCorrector, PuttingAgent, part_misses
+from controllers.putting_agent import GRASS_STIMP_FT, MissCorrector, PuttingAgent, part_misses, stimp_from_grass
 
 LIMITS = {"strength": (0.1, 5.0), "direction": (-180.0, 180.0)}
 TABLE3_STATE = np.array([51.4, 0.5, 0.195, 122.85, -0.61])  # THESIS.md §1
@@ -83,6 +85,38 @@ def test_secant_correction_measures_the_slope():
     assert direction.desired([2], 104.0, 12.0) == pytest.approx(92.0)
 
 
+def watershed_miss_deg(aim_deg: float) -> float:
+    """A hill splits the balls: aimed below 48 deg they run off 25 deg right, above it 25 deg left."""
+    return -25.0 if aim_deg < 48.0 else 25.0
+
+
+@pytest.mark.parametrize("correction", ["secant", "bracketed"])
+def test_bracketed_correction_closes_in_on_a_jump_that_the_secant_circles(correction):
+    config = dataclasses.replace(load_preset("tuned").direction, correction=correction)
+    direction = MissCorrector(config, nominal_slope=1.0, max_step=20.0)
+    aims = [40.0]
+    for _ in range(20):
+        aims.append(direction.desired([1], aims[-1], watershed_miss_deg(aims[-1])))
+    if correction == "secant":
+        assert min(abs(a - 48.0) for a in aims[10:]) > 1.0  # it keeps jumping across
+    else:
+        # 40 -> 60 (nominal step, clipped) -> 50 (secant inside [40, 60]) -> then bisections of the bracket
+        assert aims[:4] == pytest.approx([40.0, 60.0, 50.0, 45.0])
+        assert abs(aims[-1] - 48.0) < 0.01
+
+
+def test_bracket_drops_a_side_the_newest_putt_contradicts():
+    config = dataclasses.replace(load_preset("tuned").direction, correction="bracketed")
+    direction = MissCorrector(config, nominal_slope=1.0, max_step=20.0)
+    direction.desired([1], 40.0, -5.0)
+    direction.desired([1], 50.0, 5.0)
+    assert direction.bracket[1:3] == [[40.0, -5.0], [50.0, 5.0]]
+    direction.desired([1], 52.0, -1.0)  # the ground moved: short at 52, beyond the old long side
+    assert direction.bracket[1:3] == [[52.0, -1.0], None]
+    direction.desired([2], 45.0, 1.0)  # a new situation starts a new bracket
+    assert direction.bracket[1:3] == [None, [45.0, 1.0]]
+
+
 @pytest.mark.parametrize("miss_from, expected_swing", [("rest", 1.5), ("path", 1.0 * np.sqrt(4.0 / 3.24))])
 def test_miss_from_picks_where_the_miss_is_read(tmp_path, miss_from, expected_swing):
     """A ball that reached 3.24 m of a 4 m putt and rolled back to 1 m: "rest" reads a putt 4x short
@@ -121,16 +155,39 @@ def test_context_inputs_let_one_map_hold_two_greens():
     assert abs(on_fast - prior) < 0.5 * (swing - prior)
 
 
-def test_save_and_load_restore_decisions_exactly(tmp_path):
-    """Learned q, ANFIS, corrector memory and random state survive a file round trip."""
-    trained = agent("thesis_2x2_3words", seed=3)
+def test_grass_scaled_strength_reads_the_decision_as_a_roll_at_10_ft(tmp_path):
+    """On flat ground the roll at a given speed grows with the stimp: 4 m at 13 ft takes the speed
+    of 4 * 10 / 13 m at 10 ft, so the scaled ANFIS sees the same input for both."""
+    text = (PRESETS_DIR / "tuned.toml").read_text().replace("[strength.anfis]", "[strength.anfis]\ngrass_scaled = true")
+    (tmp_path / "p.toml").write_text(text)
+    strength = PuttingAgent(load_preset(tmp_path / "p.toml"), np.random.default_rng(0),
+                            command_limits=LIMITS).parts["strength"]
+    fast, normal, slow = (np.array([40.0, grass, 0.0, 90.0, 0.0]) for grass in (0.0, 0.5, 1.0))
+    assert strength._anfis_input(4.0, fast) == pytest.approx(strength._anfis_input(4.0 * 10 / 13, normal))
+    assert strength._anfis_input(4.0, slow) == pytest.approx(strength._anfis_input(4.0 * 10 / 7, normal))
+
+
+def test_grass_words_invert_the_observed_grass_state():
+    from putter.observations import FAST_STIMP_FT, SLOW_STIMP_FT, observe
+    from tests.conftest import flat_green
+
+    assert GRASS_STIMP_FT == (FAST_STIMP_FT, SLOW_STIMP_FT)
+    for stimp_ft in (7.0, 8.2, 10.0, 13.0):
+        assert stimp_from_grass(observe(flat_green(stimp_ft=stimp_ft))[1]) == pytest.approx(stimp_ft)
+
+
+@pytest.mark.parametrize("name", ["thesis_2x2_3words", "tuned"])
+def test_save_and_load_restore_decisions_exactly(tmp_path, name):
+    """Learned q, ANFIS, corrector memory (tuned: its brackets) and random state survive a file round trip."""
+    trained = agent(name, seed=3)
     for putt in range(5):
         trained.act(TABLE3_STATE)
         trained.learn(TABLE3_STATE, rewards={"strength": -0.3, "direction": -0.6}, stop_reason="at_rest",
                       putt_length_m=5.14, rolled_along_m=4.0 + 0.1 * putt, miss_bearing_deg=3.0 - putt)
     trained.save(tmp_path / "learned.npz")
-    restored = agent("thesis_2x2_3words", seed=99)
+    restored = agent(name, seed=99)
     restored.load(tmp_path / "learned.npz")
+    assert [c.state() for c in restored.correctors.values()] == [c.state() for c in trained.correctors.values()]
     for _ in range(5):
         a, b = trained.act(TABLE3_STATE), restored.act(TABLE3_STATE)
         assert {k: (d.decision, d.command) for k, d in a.items()} == {k: (d.decision, d.command) for k, d in b.items()}
@@ -163,6 +220,10 @@ BASE = (PRESETS_DIR / "thesis_2x2_3words.toml").read_text()
     (lambda s: s.replace("input_range = [0.2, 10.0]", 'input_range = [0.2, 10.0]\ncontext = ["grass"]\n'
                                                       'context_ranges = [[1.0, 0.0]]'),
      "strength.anfis.context_ranges"),
+    (lambda s: s.replace("input_range = [0.2, 10.0]", 'input_range = [0.2, 10.0]\ngrass_scaled = "yes"'),
+     "strength.anfis.grass_scaled"),
+    (lambda s: s.replace("input_range = [-45.0, 225.0]", "input_range = [-45.0, 225.0]\ngrass_scaled = true"),
+     "direction.anfis.grass_scaled"),
 ])
 def test_bad_preset_names_the_file_and_the_field(tmp_path, edit, field):
     path = tmp_path / "bad.toml"
