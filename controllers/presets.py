@@ -82,6 +82,7 @@ class PartConfig:
     (controllers.putting_agent.MissCorrector): strength as a factor of at most
     1 + max_correction either way, direction as at most max_correction degrees. Strength only:
     `aim_past_hole_m` makes the desired roll end that far past the hole ("never up, never in").
+    `bracket_tolerance` (correction "bracketed"): see the field.
     `miss_from` "rest": the miss is read where the ball stopped (THESIS.md §4); "path": from its
     whole path, the furthest reach along the line (strength) and the bearing where it passed
     nearest the hole (direction), so that a ball rolling back down a hill is not read as a
@@ -95,6 +96,10 @@ class PartConfig:
     correction: str = "proportional"
     aim_past_hole_m: float = 0.0
     miss_from: str = "rest"
+    # correction = "bracketed" only: a bracket's side is kept while the other part's command stays
+    # within this of the one it was measured with (strength part: degrees of yaw; direction part:
+    # the swing speed's relative change), as the other command moves where this part's root is.
+    bracket_tolerance: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)

@@ -163,22 +163,22 @@ class MissCorrector:
     speed squared; 1 for direction): u_d = u - gain e / slope, the thesis's reading. "secant"
     measures the slope from the last two putts of the same situation, falling back to the nominal
     one when that measurement is not informative. "bracketed" is the secant kept inside the
-    bracket of the newest short (e < 0) and long (e > 0) commands, bisecting it when the secant
-    step leaves it (Dekker's safeguard). Where a hill splits the balls left and right the miss
-    jumps across 0, and the plain secant then cycles around the jump.
+    bracket of the newest short (e < 0) and long (e > 0) commands: a secant step that leaves the
+    bracket is replaced by its middle (a safeguarded secant). Where a hill splits the balls left
+    and right the miss jumps across 0, and the plain secant then cycles around the jump. A
+    bracket's side holds only while the other part's command (`other`) stays within the preset's
+    bracket_tolerance of the one it was measured with.
     """
 
     SLOPE_RANGE = (0.2, 20.0)  # a measured slope outside these multiples of the nominal one is not trusted
-    BRACKET_MARGIN = 0.1  # a secant step this share of the bracket's width from either end is bisected instead
-    STALE_AFTER = 3  # one side replaced this many times in a row: the other side is dropped as stale
+    BRACKET_TOLERANCE = 1e-3  # a bracket narrower than this share of max_step is let go (no root left in it)
 
     def __init__(self, config: PartConfig, *, nominal_slope: float, max_step: float):
         self.config = config
         self.nominal_slope = nominal_slope
         self.max_step = max_step
         self.previous: list | None = None  # [situation, u, e] of the last informative putt
-        # [situation, [u, e] short or None, [u, e] long or None, side replaced last, times in a row]
-        self.bracket: list | None = None
+        self.bracket: list | None = None  # [situation, [u, e] short or None, [u, e] long or None]
 
     def _slope(self, situation: list, u: float, e: float) -> float:
         if self.config.correction == "proportional" or self.previous is None or self.previous[0] != situation:
@@ -190,26 +190,28 @@ class MissCorrector:
         low, high = (k * self.nominal_slope for k in self.SLOPE_RANGE)
         return measured if low <= measured <= high else self.nominal_slope
 
-    def _update_bracket(self, situation: list, u: float, e: float) -> tuple[list | None, list | None]:
-        """Put (u, e) on its side of the bracket; the newest point wins where the two disagree."""
-        if self.bracket is None or self.bracket[0] != situation:
-            self.bracket = [situation, None, None, None, 0]
-        _, short, long, last_side, in_a_row = self.bracket
-        side = 1 if e < 0 else 2
-        in_a_row = in_a_row + 1 if side == last_side else 1
-        if side == 1:
-            short = [u, e]
-            if long is not None and (long[0] <= u or in_a_row >= self.STALE_AFTER):
-                long = None
+    def _update_bracket(self, situation: list, u: float, e: float, other: float) -> tuple[list | None, list | None]:
+        """Put (u, e) on its side of the bracket. A side measured with another `other` command, or
+        one that the newest point contradicts (the ground moved), is dropped; a bracket closed down
+        to BRACKET_TOLERANCE holds a jump, not a root, and is let go."""
+        other = float(other)
+        sides = [None, None] if self.bracket is None or self.bracket[0] != situation else self.bracket[1:]
+        short, long = (None if side is None or abs(side[2] - other) > self.config.bracket_tolerance else side
+                       for side in sides)
+        if e < 0:
+            short = [u, e, other]
+            long = None if long is not None and long[0] <= u else long
         else:
-            long = [u, e]
-            if short is not None and (short[0] >= u or in_a_row >= self.STALE_AFTER):
-                short = None
-        self.bracket = [situation, short, long, side, in_a_row]
+            long = [u, e, other]
+            short = None if short is not None and short[0] >= u else short
+        if short is not None and long is not None and long[0] - short[0] < self.BRACKET_TOLERANCE * self.max_step:
+            short = long = None
+        self.bracket = [situation, short, long]
         return short, long
 
-    def desired(self, situation: list, u: float, e: float | None) -> float:
-        """Desired u; e None means this putt says nothing about this part, so u is kept."""
+    def desired(self, situation: list, u: float, e: float | None, other: float = 0.0) -> float:
+        """Desired u; e None means this putt says nothing about this part, so u is kept. `other`:
+        the other part's command of the same putt (for "bracketed")."""
         if e is None:
             return u
         step = self.config.correction_gain * e / self._slope(situation, u, e)
@@ -217,12 +219,10 @@ class MissCorrector:
         proposal = u - float(np.clip(step, -self.max_step, self.max_step))
         if self.config.correction != "bracketed" or e == 0.0:
             return proposal
-        short, long = self._update_bracket(situation, u, e)
+        short, long = self._update_bracket(situation, u, e, other)
         if short is None or long is None:
             return proposal
-        low, high = short[0], long[0]
-        margin = self.BRACKET_MARGIN * (high - low)
-        return proposal if low + margin < proposal < high - margin else 0.5 * (low + high)
+        return proposal if short[0] < proposal < long[0] else 0.5 * (short[0] + long[0])
 
     def state(self) -> dict:
         return {"previous": self.previous, "bracket": self.bracket}
@@ -293,12 +293,12 @@ class PuttingAgent:
                              rolled_along_m=observed[self.preset.strength.miss_from][0],
                              miss_bearing_deg=observed[self.preset.direction.miss_from][1],
                              aim_past_hole_m=self.preset.strength.aim_past_hole_m, rested_along_m=rolled_along_m)
-        swing = self.parts["strength"].last_decision.command
+        swing, yaw = (self.parts[name].last_decision.command for name in ("strength", "direction"))
         desired = {
             "strength": float(np.exp(self.correctors["strength"].desired(situation, np.log(swing),
-                                                                         misses["strength"]))),
-            "direction": self.correctors["direction"].desired(situation, self.parts["direction"].last_decision.command,
-                                                              misses["direction"]),
+                                                                         misses["strength"], other=yaw))),
+            "direction": self.correctors["direction"].desired(situation, yaw, misses["direction"],
+                                                              other=float(np.log(swing))),
         }
         for name, part in self.parts.items():
             part.learn(rewards[name], states, stop_reason == "holed", desired[name])

@@ -146,6 +146,7 @@ class PuttSimulator:
         self.rest_duration_s = rest_duration_s
         self.result_cache_size = result_cache_size
         self._results: collections.OrderedDict[tuple[float, float], PuttResult] = collections.OrderedDict()
+        self.cache_hits = 0  # putts answered from the result cache
         self._hole = np.asarray(green.hole_m, float)
         self._start = np.asarray(green.start_m, float)
         self._on_green = OnGreenMask(green, settings.cell_m)
@@ -202,6 +203,7 @@ class PuttSimulator:
         key = (swing_radps, direction_deg)
         if key in self._results:
             self._results.move_to_end(key)
+            self.cache_hits += 1
             return self._results[key]
         self._reset(swing_radps, direction_deg)
         samples = _Samples(self)

@@ -95,14 +95,16 @@ def test_bracketed_correction_closes_in_on_a_jump_that_the_secant_circles(correc
     config = dataclasses.replace(load_preset("tuned").direction, correction=correction)
     direction = MissCorrector(config, nominal_slope=1.0, max_step=20.0)
     aims = [40.0]
-    for _ in range(20):
+    for _ in range(12):
         aims.append(direction.desired([1], aims[-1], watershed_miss_deg(aims[-1])))
     if correction == "secant":
-        assert min(abs(a - 48.0) for a in aims[10:]) > 1.0  # it keeps jumping across
+        assert min(abs(a - 48.0) for a in aims[4:]) > 1.0  # it keeps jumping across
     else:
         # 40 -> 60 (nominal step, clipped) -> 50 (secant inside [40, 60]) -> then bisections of the bracket
-        assert aims[:4] == pytest.approx([40.0, 60.0, 50.0, 45.0])
-        assert abs(aims[-1] - 48.0) < 0.01
+        assert aims[:5] == pytest.approx([40.0, 60.0, 50.0, 45.0, 47.5])
+        assert abs(aims[11] - 48.0) < 0.02
+        # Closed down to 0.02 deg (1e-3 of the 20 deg step) the bracket holds a jump, not a root: let go.
+        assert direction.bracket[1:] == [None, None] and abs(aims[12] - 48.0) == pytest.approx(20.0, abs=0.02)
 
 
 def test_bracket_drops_a_side_the_newest_putt_contradicts():
@@ -110,11 +112,21 @@ def test_bracket_drops_a_side_the_newest_putt_contradicts():
     direction = MissCorrector(config, nominal_slope=1.0, max_step=20.0)
     direction.desired([1], 40.0, -5.0)
     direction.desired([1], 50.0, 5.0)
-    assert direction.bracket[1:3] == [[40.0, -5.0], [50.0, 5.0]]
+    assert direction.bracket[1:] == [[40.0, -5.0, 0.0], [50.0, 5.0, 0.0]]
     direction.desired([1], 52.0, -1.0)  # the ground moved: short at 52, beyond the old long side
-    assert direction.bracket[1:3] == [[52.0, -1.0], None]
+    assert direction.bracket[1:] == [[52.0, -1.0, 0.0], None]
     direction.desired([2], 45.0, 1.0)  # a new situation starts a new bracket
-    assert direction.bracket[1:3] == [None, [45.0, 1.0]]
+    assert direction.bracket[1:] == [None, [45.0, 1.0, 0.0]]
+
+
+def test_bracket_drops_a_side_measured_with_another_swing():
+    config = dataclasses.replace(load_preset("tuned").direction, correction="bracketed", bracket_tolerance=0.02)
+    direction = MissCorrector(config, nominal_slope=1.0, max_step=20.0)
+    direction.desired([1], 40.0, -5.0, other=np.log(2.0))
+    direction.desired([1], 50.0, 5.0, other=np.log(2.02))  # 1 % faster: the short side holds
+    assert [side[0] for side in direction.bracket[1:]] == [40.0, 50.0]
+    direction.desired([1], 46.0, 1.0, other=np.log(2.2))  # 10 % faster: the break moved, both old sides go
+    assert direction.bracket[1:] == [None, [46.0, 1.0, pytest.approx(np.log(2.2))]]
 
 
 @pytest.mark.parametrize("miss_from, expected_swing", [("rest", 1.5), ("path", 1.0 * np.sqrt(4.0 / 3.24))])

@@ -27,13 +27,13 @@ def test_same_command_gives_bit_identical_results(bundled_sims):
 def test_repeated_command_is_answered_from_the_result_cache(short_flat_sim):
     sim = PuttSimulator(short_flat_sim.green, result_cache_size=2)
     first = sim.putt(0.7, 90.0)
-    assert sim.putt(0.7, 90.0) is first
+    assert sim.putt(0.7, 90.0) is first and sim.cache_hits == 1
     with pytest.raises(ValueError, match="read-only"):
         first.final_position_m[0] = 0.0  # a shared result cannot be edited by one of its callers
     sim.putt(0.71, 90.0)
     sim.putt(0.72, 90.0)  # the cache holds two: the oldest, 0.7, is dropped
     replayed = sim.putt(0.7, 90.0)
-    assert replayed is not first and replayed.summary() == first.summary()
+    assert replayed is not first and replayed.summary() == first.summary() and sim.cache_hits == 1
 
 
 def test_short_putt_comes_to_rest_on_the_green(short_flat_sim):
