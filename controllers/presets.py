@@ -67,10 +67,6 @@ class ANFISConfig:
     context: tuple[str, ...] = ()
     context_ranges: tuple[tuple[float, float], ...] = ()
     context_words: int = 2
-    # Strength only: the ANFIS reads the decision (an intended roll, m) as the roll it would be on
-    # a 10 ft green, d * 10 / stimp with the stimp read back from s2: on flat ground the roll
-    # grows with the stimp at a given speed, so one command map then serves every grass speed.
-    grass_scaled: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -207,8 +203,6 @@ def load_preset(name_or_path: str | Path) -> Preset:
     preset = _take(table, Preset, where, "",
                    {"fql": table_of(FQLConfig), "reward": table_of(RewardConfig), "strength": part,
                     "direction": part})
-    if preset.direction.anfis is not None and preset.direction.anfis.grass_scaled:
-        raise PresetError(f"{where}: direction.anfis.grass_scaled: only the strength part's decision is a roll")
     for name in PARTS:
         a = getattr(preset, name).anfis
         if a is not None and len(a.context) != len(a.context_ranges):

@@ -48,14 +48,6 @@ PART_VARIABLES = {"strength": (DISTANCE_DM, GRASS, INCLINATION), "direction": (D
 MIN_ROLL_FRACTION = 0.05
 TURNED_BACK_M = 0.05  # a ball whose furthest reach is this far beyond where it ended had turned back
 STATE_VERSION = 1
-GRASS_STIMP_FT = (13.0, 7.0)  # the stimp at s2 = 0 (Fast) and s2 = 1 (Slow): putter.observations
-REFERENCE_STIMP_FT = 10.0
-
-
-def stimp_from_grass(grass: float) -> float:
-    """Invert s2 = (13 - stimp) / 6 (THESIS.md §1, putter.observations)."""
-    fast, slow = GRASS_STIMP_FT
-    return fast + (slow - fast) * grass
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,7 +78,6 @@ class AgentPart:
             self._command_low = self.command_limits[0]
             self._command_span = self.command_limits[1] - self.command_limits[0]
             self._covariance_reset = a.covariance_reset
-            self._grass_scaled = a.grass_scaled
             self._context_index = [STATE_INDEX[c] for c in a.context]
             self._context_low = np.array([low for low, _ in a.context_ranges])
             self._context_span = np.array([high - low for low, high in a.context_ranges])
@@ -115,10 +106,7 @@ class AgentPart:
         return states[self._state_index]
 
     def _anfis_input(self, decision: float, states: np.ndarray) -> np.ndarray:
-        """The decision (grass_scaled: as a roll on a 10 ft green) and the context states, each
-        scaled from its range to [0, 1]."""
-        if self._grass_scaled:
-            decision = decision * REFERENCE_STIMP_FT / stimp_from_grass(states[STATE_INDEX["grass"]])
+        """The decision and the context states, each scaled from its range to [0, 1]."""
         context = (states[self._context_index] - self._context_low) / self._context_span
         return np.clip(np.concatenate([[(decision - self._decision_low) / self._decision_span], context]), 0.0, 1.0)
 

@@ -6,12 +6,12 @@
 set -euo pipefail
 workers="${1:-2}"
 run() { echo "== putter experiment $*" >&2; /usr/bin/time -f "   wall %e s" putter experiment "$@" --workers "$workers"; }
-run table5 --runs 500 --episodes 5 --out runs/table5
+run table5 --runs 500 --out runs/table5
 run generalize --runs 200 --out runs/generalize
 run generalize --preset general --runs 200 --out runs/generalize_general
 run table6 --runs 500 --episodes 1 --out runs/table6
 run one_by_one --runs 50 --episodes 5 --out runs/one_by_one
 run transfer --runs 20 --episodes 5 --max-putts 300 --out runs/transfer
-run table5 --preset tuned --runs 200 --episodes 5 --out runs/tuned
+run table5 --preset tuned --runs 200 --episodes 1 --out runs/tuned
 run baselines --runs 20 --max-putts 150 --out runs/baselines
 run table4 --runs 6 --episodes 1 --out runs/table4

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from controllers.presets import PRESETS_DIR, PresetError, load_preset
-from controllers.putting_agent import GRASS_STIMP_FT, MissCorrector, PuttingAgent, part_misses, stimp_from_grass
+from controllers.putting_agent import MissCorrector, PuttingAgent, part_misses
 
 LIMITS = {"strength": (0.1, 5.0), "direction": (-180.0, 180.0)}
 TABLE3_STATE = np.array([51.4, 0.5, 0.195, 122.85, -0.61])  # THESIS.md §1
@@ -167,27 +167,6 @@ def test_context_inputs_let_one_map_hold_two_greens():
     assert abs(on_fast - prior) < 0.5 * (swing - prior)
 
 
-def test_grass_scaled_strength_reads_the_decision_as_a_roll_at_10_ft(tmp_path):
-    """On flat ground the roll at a given speed grows with the stimp: 4 m at 13 ft takes the speed
-    of 4 * 10 / 13 m at 10 ft, so the scaled ANFIS sees the same input for both."""
-    text = (PRESETS_DIR / "tuned.toml").read_text().replace("[strength.anfis]", "[strength.anfis]\ngrass_scaled = true")
-    (tmp_path / "p.toml").write_text(text)
-    strength = PuttingAgent(load_preset(tmp_path / "p.toml"), np.random.default_rng(0),
-                            command_limits=LIMITS).parts["strength"]
-    fast, normal, slow = (np.array([40.0, grass, 0.0, 90.0, 0.0]) for grass in (0.0, 0.5, 1.0))
-    assert strength._anfis_input(4.0, fast) == pytest.approx(strength._anfis_input(4.0 * 10 / 13, normal))
-    assert strength._anfis_input(4.0, slow) == pytest.approx(strength._anfis_input(4.0 * 10 / 7, normal))
-
-
-def test_grass_words_invert_the_observed_grass_state():
-    from putter.observations import FAST_STIMP_FT, SLOW_STIMP_FT, observe
-    from tests.conftest import flat_green
-
-    assert GRASS_STIMP_FT == (FAST_STIMP_FT, SLOW_STIMP_FT)
-    for stimp_ft in (7.0, 8.2, 10.0, 13.0):
-        assert stimp_from_grass(observe(flat_green(stimp_ft=stimp_ft))[1]) == pytest.approx(stimp_ft)
-
-
 @pytest.mark.parametrize("name", ["thesis_2x2_3words", "tuned"])
 def test_save_and_load_restore_decisions_exactly(tmp_path, name):
     """Learned q, ANFIS, corrector memory (tuned: its brackets) and random state survive a file round trip."""
@@ -232,10 +211,7 @@ BASE = (PRESETS_DIR / "thesis_2x2_3words.toml").read_text()
     (lambda s: s.replace("input_range = [0.2, 10.0]", 'input_range = [0.2, 10.0]\ncontext = ["grass"]\n'
                                                       'context_ranges = [[1.0, 0.0]]'),
      "strength.anfis.context_ranges"),
-    (lambda s: s.replace("input_range = [0.2, 10.0]", 'input_range = [0.2, 10.0]\ngrass_scaled = "yes"'),
-     "strength.anfis.grass_scaled"),
-    (lambda s: s.replace("input_range = [-45.0, 225.0]", "input_range = [-45.0, 225.0]\ngrass_scaled = true"),
-     "direction.anfis.grass_scaled"),
+    (lambda s: s.replace("[strength]\n", '[strength]\nbracket_tolerance = "loose"\n'), "strength.bracket_tolerance"),
 ])
 def test_bad_preset_names_the_file_and_the_field(tmp_path, edit, field):
     path = tmp_path / "bad.toml"
