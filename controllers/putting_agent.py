@@ -166,7 +166,7 @@ class MissCorrector:
         self.nominal_slope = nominal_slope
         self.max_step = max_step
         self.previous: list | None = None  # [situation, u, e] of the last informative putt
-        self.bracket: list | None = None  # [situation, [u, e] short or None, [u, e] long or None]
+        self.bracket: list | None = None  # [situation, short, long]: [u, e, other] each, or None
 
     def _slope(self, situation: list, u: float, e: float) -> float:
         if self.config.correction == "proportional" or self.previous is None or self.previous[0] != situation:

@@ -123,8 +123,9 @@ class PuttSimulator:
     """Plays putts on one green. Every putt starts from the same reset state, so the
     same command gives a bit-identical result; the last `result_cache_size` results are
     therefore kept and a repeated command is answered from them (a trained agent repeats
-    its holing command in every later episode). The cache assumes the model is not edited
-    between putts: pass `result_cache_size=0` to a simulator whose model you change.
+    its holing command in every later episode). The cache assumes that neither the model nor
+    the stop settings below change between putts: pass `result_cache_size=0` to a simulator
+    whose model you edit.
 
     Args:
       green: a `putter.greens.Green`.
