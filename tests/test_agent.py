@@ -167,6 +167,12 @@ def test_context_inputs_let_one_map_hold_two_greens():
     assert abs(on_fast - prior) < 0.5 * (swing - prior)
 
 
+def test_corrector_memory_saved_before_brackets_still_loads():
+    corrector = MissCorrector(load_preset("tuned").direction, nominal_slope=1.0, max_step=20.0)
+    corrector.load_state([[1.0], 92.0, -24.0])  # the bare [situation, u, e] files of session 2 hold
+    assert corrector.state() == {"previous": [[1.0], 92.0, -24.0], "bracket": None}
+
+
 @pytest.mark.parametrize("name", ["thesis_2x2_3words", "tuned"])
 def test_save_and_load_restore_decisions_exactly(tmp_path, name):
     """Learned q, ANFIS, corrector memory (tuned: its brackets) and random state survive a file round trip."""
