@@ -7,7 +7,8 @@ missing keys and wrong types are errors that name the file and the field.
     description = "..."
     [fql]        learning_rate, discount, epsilon, epsilon_decay, trace_decay
     [reward]     dead_zone, saturation, bearing_scale_deg         (putter.rewards.RewardShape)
-    [strength]   singletons, singleton_mode, correction_gain, max_correction, correction, aim_past_hole_m, miss_from
+    [strength]   singletons, singleton_mode, correction_gain, max_correction, correction, aim_past_hole_m, miss_from,
+                 bracket_tolerance
     [direction]  the same
     [*.anfis]    (absent: the decision is the command) words, learning_rate, forgetting, s0, mode, input_range,
                  prior_slope, prior_intercept, covariance_reset, context, context_ranges, context_words

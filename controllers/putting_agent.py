@@ -15,7 +15,8 @@ decision values themselves; without an ANFIS the decision *is* the command (thes
 After each putt the FQL learns from its part's reward (Eq. 2.10), and the ANFIS learns online
 (RLS + GD, Eq. 3.3-3.5) toward a desired command estimated from the observed miss
 (MissCorrector): v_d = v sqrt(d_goal / d_rolled) (roll distance ~ speed^2) and
-theta_d = theta - bearing miss, the thesis's reading; or a secant step on the last two putts.
+theta_d = theta - bearing miss, the thesis's reading; or a secant step on the last two putts,
+optionally kept inside the bracket of the newest short and long commands ("bracketed").
 The miss is read where the ball stopped or from its path (preset `miss_from`, see part_misses).
 The ANFIS works in normalised units: its input is the decision scaled from the preset's
 input_range to [0, 1] (plus any `context` states, each scaled from its range), its output the
