@@ -12,6 +12,8 @@ missing keys and wrong types are errors that name the file and the field.
     [direction]  the same
     [*.anfis]    (absent: the decision is the command) words, learning_rate, forgetting, s0, mode, input_range,
                  prior_slope, prior_intercept, covariance_reset, context, context_ranges, context_words
+    [planner]    (absent: none) spacing_m, ridge, smoothing, decel_prior_weight, margin_m, step_s, max_time_s, swing_span,
+                 yaw_span_deg, coarse_points, fine_points, accept_cost, bias_correction
 """
 
 from __future__ import annotations
@@ -100,6 +102,28 @@ class PartConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class PlannerConfig:
+    """The model-based planner of the next putt (controllers.roll_planner): the slope model's bump
+    spacing, ridge, smoothing and weight of the stimp's rolling-resistance prior, how far beyond the start
+    and hole it reaches, the modelled roll's step and time limit, and the candidate grids (the
+    coarse one spans ±swing_span of log swing and ±yaw_span_deg; the fine one a coarse step)."""
+
+    spacing_m: float
+    ridge: float
+    smoothing: float
+    decel_prior_weight: float
+    margin_m: float
+    step_s: float
+    max_time_s: float
+    swing_span: float
+    yaw_span_deg: float
+    coarse_points: tuple[int, int]
+    fine_points: tuple[int, int]
+    accept_cost: float
+    bias_correction: bool
+
+
+@dataclasses.dataclass(frozen=True)
 class Preset:
     name: str
     description: str
@@ -107,6 +131,7 @@ class Preset:
     reward: RewardConfig
     strength: PartConfig
     direction: PartConfig
+    planner: PlannerConfig | None = None
     source: str = ""
 
     def to_dict(self) -> dict:
@@ -201,9 +226,16 @@ def load_preset(name_or_path: str | Path) -> Preset:
     part = table_of(PartConfig, {"singletons": numbers, "singleton_mode": choice(SINGLETON_MODES),
                                  "correction": choice(CORRECTIONS), "miss_from": choice(MISS_SOURCES),
                                  "anfis": anfis})
+    def counts(value, field):
+        if not isinstance(value, list) or len(value) != 2 or not all(
+                isinstance(v, int) and not isinstance(v, bool) and v >= 2 for v in value):
+            raise PresetError(f"{where}: {field}: expected two integers >= 2, got {value!r}")
+        return tuple(value)
+
+    planner = table_of(PlannerConfig, {"coarse_points": counts, "fine_points": counts})
     preset = _take(table, Preset, where, "",
                    {"fql": table_of(FQLConfig), "reward": table_of(RewardConfig), "strength": part,
-                    "direction": part})
+                    "direction": part, "planner": planner})
     for name in PARTS:
         a = getattr(preset, name).anfis
         if a is not None and len(a.context) != len(a.context_ranges):

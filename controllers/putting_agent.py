@@ -35,6 +35,7 @@ from controllers.anfis import ANFIS
 from controllers.fql import FuzzyQLearner
 from controllers.fuzzy import RuleBase
 from controllers.presets import CONTEXT_STATES, PartConfig, Preset
+from controllers.roll_planner import PuttPath, RollPlanner
 
 DISTANCE_DM = ("distance", [3.0, 23.3, 44.6, 65.3, 86.0], ["VeryShort", "Short", "Normal", "Long", "VeryLong"])
 GRASS = ("grass", [0.0, 0.5, 1.0], ["Fast", "Normal", "Slow"])
@@ -259,6 +260,9 @@ class PuttingAgent:
                                       max_step=float(np.log1p(preset.strength.max_correction))),
             "direction": MissCorrector(preset.direction, nominal_slope=1.0, max_step=preset.direction.max_correction),
         }
+        self.planner = None if preset.planner is None else RollPlanner(
+            preset.planner, swing_limits=command_limits["strength"], yaw_limits=command_limits["direction"],
+            aim_past_hole_m=preset.strength.aim_past_hole_m)
 
     def act(self, states, *, explore: bool = True) -> dict[str, PartDecision]:
         """Each part's decision and motor command for observed states s1..s5."""
@@ -267,12 +271,13 @@ class PuttingAgent:
 
     def learn(self, states, *, rewards: dict[str, float], stop_reason: str, putt_length_m: float,
               rolled_along_m: float, miss_bearing_deg: float, furthest_along_m: float | None = None,
-              nearest_bearing_miss_deg: float | None = None) -> dict[str, float]:
+              nearest_bearing_miss_deg: float | None = None, path: PuttPath | None = None) -> dict[str, float]:
         """Update every part after a putt; returns the desired commands it learned toward.
 
         rolled_along_m and miss_bearing_deg are read where the ball stopped; furthest_along_m and
         nearest_bearing_miss_deg from its path (the same as the resting ones when not given).
-        Each part reads the pair its preset's `miss_from` names."""
+        Each part reads the pair its preset's `miss_from` names. With a planner and the putt's
+        `path`, the planner's (swing, yaw) replaces the per-part desired commands when it has one."""
         states = np.asarray(states, dtype=float)
         situation = states.tolist()
         observed = {"rest": (rolled_along_m, miss_bearing_deg),
@@ -289,6 +294,11 @@ class PuttingAgent:
             "direction": self.correctors["direction"].desired(situation, yaw, misses["direction"],
                                                               other=float(np.log(swing))),
         }
+        if self.planner is not None and path is not None and stop_reason != "holed":
+            self.planner.observe(situation, swing, yaw, path)
+            planned = self.planner.plan(swing, yaw, misses)
+            if planned is not None:
+                desired = {"strength": planned[0], "direction": planned[1]}
         for name, part in self.parts.items():
             part.learn(rewards[name], states, stop_reason == "holed", desired[name])
         return desired
@@ -302,6 +312,8 @@ class PuttingAgent:
         state = {"version": STATE_VERSION, "preset": json.dumps(self.preset.to_dict()),
                  "rng_state": json.dumps(self.rng.bit_generator.state),
                  "correctors": json.dumps({name: c.state() for name, c in self.correctors.items()})}
+        if self.planner is not None:
+            state["planner"] = json.dumps(self.planner.state())
         for name, part in self.parts.items():
             state.update({f"{name}.{k}": v for k, v in part.state_dict().items()})
         return state
@@ -318,6 +330,8 @@ class PuttingAgent:
         self.rng.bit_generator.state = json.loads(state["rng_state"])
         for name, corrector_state in json.loads(state["correctors"]).items():
             self.correctors[name].load_state(corrector_state)
+        if self.planner is not None:
+            self.planner.load_state(json.loads(state["planner"]))
 
     def save(self, path) -> None:
         persistence.save_state(path, self.state_dict(), kind=self.KIND)

@@ -1,0 +1,274 @@
+"""A model of the green learned from the ball paths already seen, and a planner on it.
+
+Beyond the thesis: THESIS.md §4 estimates each part's desired command from the miss alone. Each
+putt also shows the whole path of the ball, and a rolling ball's path is the slope of the green
+written out: on a smooth surface a ball that rolls without slipping obeys
+
+    a = -∇H(p) - c v/|v|                                    (H = 5/7 g h for a solid ball)
+
+with c the rolling resistance's deceleration (the stimpmeter's c = v0² / 2d). `SlopeField` fits
+H as a sum of Gaussian bumps by ridge least squares on the accelerations along the paths (linear
+in the bumps' weights and c). `LaunchMap` learns where the ball is, and how fast, when its skid
+after the strike ends, as a function of the swing and yaw commands. `RollPlanner` rolls a grid of
+candidate commands through the fitted model at once, and picks the one whose modelled miss (the
+same reading as the agent's: the furthest reach along the line, the bearing nearest the hole) is
+the goal's. Nothing here imports MuJoCo: the paths are plain (time, x, y) samples.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+STIMP_RELEASE_MPS = 1.83  # the stimpmeter's release speed
+FOOT_M = 0.3048
+DIFFERENCE_SAMPLES = 3  # accelerations by central differences over this many path samples either way
+MOVED_M = 1e-3  # the ball has left the start once it is this far from it
+SKID_DECEL_MPS2 = 2.5  # a skidding ball slows at about the sliding friction's 0.4 g = 3.9 m/s²; rolling, far less
+SETTLE_S = 0.1  # the slip dies out over about this long after the skid's hard braking ends: not fitted
+MIN_FIT_SPEED_MPS = 0.05  # slower samples are left out of the fit (rolling resistance is ill-defined at rest)
+HOLE_CLEARANCE_M = 0.15  # samples this close to the hole are left out (the cup's edge is not the green)
+
+
+def stimp_decel_mps2(stimp_ft: float) -> float:
+    """Rolling resistance's deceleration that stops a 1.83 m/s ball after `stimp_ft` feet."""
+    return STIMP_RELEASE_MPS**2 / (2.0 * stimp_ft * FOOT_M)
+
+
+@dataclasses.dataclass(frozen=True)
+class PathKinematics:
+    """A path's rolling samples (positions, velocities, accelerations) and its skid end."""
+
+    positions_m: np.ndarray  # (N, 2)
+    velocities_mps: np.ndarray  # (N, 2)
+    accelerations_mps2: np.ndarray  # (N, 2)
+    skid_end: int | None  # index into the original path of the first rolling sample, None if it never rolled
+    skid_end_time_s: float  # from the moment the ball left the start
+
+
+def path_kinematics(times_s, path_xy, hole_xy) -> PathKinematics:
+    """Central differences along a path (over DIFFERENCE_SAMPLES either way); its rolling part."""
+    times, path = np.asarray(times_s, float), np.asarray(path_xy, float)
+    k = DIFFERENCE_SAMPLES
+    empty = np.zeros((0, 2))
+    moved = np.flatnonzero(np.hypot(*(path - path[0]).T) > MOVED_M)
+    if len(moved) == 0 or len(path) < 2 * k + 1:
+        return PathKinematics(empty, empty, empty, None, math.nan)
+    centre = slice(k, len(path) - k)
+    ahead, behind = times[2 * k:] - times[centre], times[centre] - times[:-2 * k]  # samples are not all evenly spaced
+    velocity = (path[2 * k:] - path[:-2 * k]) / (ahead + behind)[:, None]
+    acceleration = 2 * ((path[2 * k:] - path[centre]) / ahead[:, None]
+                        - (path[centre] - path[:-2 * k]) / behind[:, None]) / (ahead + behind)[:, None]
+    speed = np.hypot(*velocity.T)
+    along = np.einsum("ij,ij->i", acceleration, velocity) / np.maximum(speed, 1e-9)
+    index = np.arange(k, len(path) - k)
+    rolling = (index > moved[0] + k) & (-along < SKID_DECEL_MPS2) & (speed > MIN_FIT_SPEED_MPS)
+    if not rolling.any():
+        return PathKinematics(empty, empty, empty, None, math.nan)
+    first = int(np.argmax(rolling))
+    settled = int(np.searchsorted(times[centre], times[index[first]] + SETTLE_S))  # spin still catching up
+    keep = np.zeros_like(rolling)
+    keep[settled:] = speed[settled:] > MIN_FIT_SPEED_MPS
+    keep &= np.hypot(*(path[centre] - np.asarray(hole_xy, float)).T) > HOLE_CLEARANCE_M
+    return PathKinematics(path[centre][keep], velocity[keep], acceleration[keep], int(index[first]),
+                          float(times[index[first]] - times[moved[0]]))
+
+
+class SlopeField:
+    """H(p) = Σ w_k exp(-|p - c_k|² / 2s²) over a square grid of centres c_k (spacing s), fitted
+    with the rolling resistance c to a = -∇H(p) - c v̂ by ridge least squares (`ridge` on the
+    weights). Normal equations accumulate, so a fit costs one small solve however many paths."""
+
+    def __init__(self, lower_m, upper_m, *, spacing_m: float, ridge: float, smoothing: float,
+                 decel_prior_mps2: float, decel_prior_weight: float, grid_cell_m: float = 0.05):
+        self.lower, self.upper = np.asarray(lower_m, float), np.asarray(upper_m, float)
+        self.spacing_m = spacing_m
+        self._centre_x, self._centre_y = (np.arange(lo, hi + spacing_m / 2, spacing_m)
+                                          for lo, hi in zip(self.lower, self.upper))
+        self.centres = np.stack(np.meshgrid(self._centre_x, self._centre_y, indexing="xy"), axis=-1).reshape(-1, 2)
+        n = len(self.centres) + 1
+        self.normal = np.zeros((n, n))
+        self.rhs = np.zeros(n)
+        self.ridge, self.smoothing = ridge, smoothing
+        self.decel_prior = (decel_prior_mps2, decel_prior_weight)
+        self.samples = 0
+        self._grid_x, self._grid_y = (np.arange(lo, hi + grid_cell_m / 2, grid_cell_m)
+                                      for lo, hi in zip(self.lower, self.upper))
+        self.grid_cell_m = grid_cell_m
+        self.weights = np.zeros(n - 1)
+        self.decel_mps2 = decel_prior_mps2
+        self._gradient_grid = np.zeros((len(self._grid_y), len(self._grid_x), 2))
+
+    def _bumps_1d(self, coordinates, centres) -> tuple[np.ndarray, np.ndarray]:
+        """One axis of the separable bumps: exp(-(x - c)² / 2s²) and its derivative, (N, C) each."""
+        offset = np.asarray(coordinates, float)[:, None] - centres[None, :]
+        bump = np.exp(-0.5 * offset**2 / self.spacing_m**2)
+        return bump, -offset * bump / self.spacing_m**2
+
+    def _gradient_basis(self, points) -> np.ndarray:
+        """(N, 2, K): ∂φ_k/∂x and ∂φ_k/∂y at each point (φ_k = bump_x · bump_y, centres x-fastest)."""
+        points = np.asarray(points, float)
+        bx, dbx = self._bumps_1d(points[:, 0], self._centre_x)
+        by, dby = self._bumps_1d(points[:, 1], self._centre_y)
+        d_dx = (by[:, :, None] * dbx[:, None, :]).reshape(len(points), -1)
+        d_dy = (dby[:, :, None] * bx[:, None, :]).reshape(len(points), -1)
+        return np.stack([d_dx, d_dy], axis=1)
+
+    def add(self, kinematics: PathKinematics) -> None:
+        """Accumulate one path's rolling samples: -a = ∇H(p) + c v̂."""
+        if len(kinematics.positions_m) == 0:
+            return
+        basis = self._gradient_basis(kinematics.positions_m)  # (N, 2, K)
+        unit = kinematics.velocities_mps / np.hypot(*kinematics.velocities_mps.T)[:, None]
+        rows = np.concatenate([basis, unit[:, :, None]], axis=2).reshape(-1, len(self.rhs))
+        target = -kinematics.accelerations_mps2.reshape(-1)
+        self.normal += rows.T @ rows
+        self.rhs += rows.T @ target
+        self.samples += len(kinematics.positions_m)
+
+    def _roughness(self) -> np.ndarray:
+        """Σ of squared second differences of the weights along x and along y, as a quadratic form:
+        it keeps H smooth where the paths say nothing (the fit then extends their slopes)."""
+        nx, ny = len(self._centre_x), len(self._centre_y)
+        form = np.zeros((nx * ny, nx * ny))
+        for n, other, axis_x in ((nx, ny, True), (ny, nx, False)):
+            second = np.diff(np.eye(n), 2, axis=0)  # (n - 2, n)
+            one_axis = second.T @ second
+            form += np.kron(np.eye(other), one_axis) if axis_x else np.kron(one_axis, np.eye(other))
+        return form
+
+    def solve(self) -> None:
+        """Refit the weights and c from everything added, and tabulate ∇H on the grid."""
+        decel, weight = self.decel_prior
+        regulariser = np.zeros_like(self.normal)
+        regulariser[:-1, :-1] = self.ridge * np.eye(len(self.weights)) + self.smoothing * self._roughness()
+        regulariser[-1, -1] = weight
+        solution = np.linalg.solve(self.normal + regulariser, self.rhs + np.r_[np.zeros(len(self.weights)),
+                                                                                 weight * decel])
+        self.weights, self.decel_mps2 = solution[:-1], float(solution[-1])
+        weights = self.weights.reshape(len(self._centre_y), len(self._centre_x))
+        bx, dbx = self._bumps_1d(self._grid_x, self._centre_x)
+        by, dby = self._bumps_1d(self._grid_y, self._centre_y)
+        self._gradient_grid = np.stack([by @ weights @ dbx.T, dby @ weights @ bx.T], axis=-1)
+
+    def gradient(self, points) -> np.ndarray:
+        """∇H at (N, 2) points, bilinear on the tabulated grid (0 outside it)."""
+        points = np.asarray(points, float)
+        fx = (points[:, 0] - self.lower[0]) / self.grid_cell_m
+        fy = (points[:, 1] - self.lower[1]) / self.grid_cell_m
+        inside = (fx >= 0) & (fy >= 0) & (fx < len(self._grid_x) - 1) & (fy < len(self._grid_y) - 1)
+        ix, iy = np.clip(fx.astype(int), 0, len(self._grid_x) - 2), np.clip(fy.astype(int), 0, len(self._grid_y) - 2)
+        tx, ty = (np.clip(fx - ix, 0, 1)[:, None], np.clip(fy - iy, 0, 1)[:, None])
+        g = self._gradient_grid
+        value = ((1 - tx) * (1 - ty) * g[iy, ix] + tx * (1 - ty) * g[iy, ix + 1]
+                 + (1 - tx) * ty * g[iy + 1, ix] + tx * ty * g[iy + 1, ix + 1])
+        return np.where(inside[:, None], value, 0.0)
+
+    def state(self) -> dict:
+        return {"normal": self.normal, "rhs": self.rhs, "samples": self.samples}
+
+    def load_state(self, state: dict) -> None:
+        self.normal, self.rhs = np.array(state["normal"], float), np.array(state["rhs"], float)
+        self.samples = int(state["samples"])
+        if self.samples:
+            self.solve()
+
+
+@dataclasses.dataclass(frozen=True)
+class Launch:
+    """Where the ball's skid ended on one putt, relative to the start and to the commands."""
+
+    swing_radps: float
+    yaw_deg: float
+    distance_m: float  # start -> skid end
+    position_offset_deg: float  # bearing(start -> skid end) - yaw
+    speed_mps: float  # rolling speed at the skid end
+    velocity_offset_deg: float  # bearing of the velocity at the skid end - yaw
+
+
+class LaunchMap:
+    """The ball's state at the end of its skid as a function of (swing, yaw): the rolling speed
+    affine in the swing, the skid's length proportional to the swing squared (the skid lasts in
+    proportion to the launch speed), and the bearings a mean offset from the yaw."""
+
+    def __init__(self):
+        self.launches: list[Launch] = []
+
+    def add(self, launch: Launch) -> None:
+        self.launches.append(launch)
+
+    def predict(self, swing_radps, yaw_deg, start_xy) -> tuple[np.ndarray, np.ndarray]:
+        """Skid-end positions and velocities (each (N, 2)) for arrays of commands."""
+        swing, yaw = np.asarray(swing_radps, float), np.asarray(yaw_deg, float)
+        table = np.array([dataclasses.astuple(launch) for launch in self.launches])
+        swings, speeds = table[:, 0], table[:, 4]
+        if np.ptp(swings) > 1e-3 * swings.mean():
+            slope, intercept = np.polyfit(swings, speeds, 1)
+        else:
+            slope, intercept = speeds.mean() / swings.mean(), 0.0
+        skid_per_swing2 = float(table[:, 2] @ swings**2 / (swings**4).sum())
+        speed = slope * swing + intercept
+        distance = skid_per_swing2 * swing**2
+        position_bearing = np.radians(yaw + table[:, 3].mean())
+        velocity_bearing = np.radians(yaw + table[:, 5].mean())
+        position = np.asarray(start_xy, float) + distance[:, None] * np.stack(
+            [np.cos(position_bearing), np.sin(position_bearing)], axis=-1)
+        velocity = speed[:, None] * np.stack([np.cos(velocity_bearing), np.sin(velocity_bearing)], axis=-1)
+        return position, velocity
+
+    def state(self) -> list:
+        return [dataclasses.astuple(launch) for launch in self.launches]
+
+    def load_state(self, state: list) -> None:
+        self.launches = [Launch(*row) for row in state]
+
+
+def bearing_deg(vectors) -> np.ndarray:
+    vectors = np.asarray(vectors, float)
+    return np.degrees(np.arctan2(vectors[..., 1], vectors[..., 0]))
+
+
+def wrap_deg(angle_deg):
+    return (np.asarray(angle_deg) + 180.0) % 360.0 - 180.0
+
+
+def modelled_misses(field: SlopeField, positions, velocities, *, start_xy, hole_xy, aim_past_hole_m: float,
+                    step_s: float, max_time_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Roll balls from (positions, velocities) on the fitted field, all at once (semi-implicit
+    Euler), until each rests or leaves the field; returns each one's (strength miss
+    log(reach / (length + aim)), bearing miss in degrees of the path point nearest the hole),
+    the agent's path reading (controllers.putting_agent.part_misses)."""
+    start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)
+    line = hole - start
+    length = float(np.hypot(*line))
+    direction = line / length
+    p, v = np.array(positions, float), np.array(velocities, float)
+    reach = (p - start) @ direction
+    nearest = p.copy()
+    nearest_distance = np.hypot(*(p - hole).T)
+    moving = np.ones(len(p), bool)
+    c = field.decel_mps2
+    for _ in range(int(max_time_s / step_s)):
+        if not moving.any():
+            break
+        pm, vm = p[moving], v[moving]
+        speed = np.hypot(*vm.T)
+        gradient = field.gradient(pm)
+        unit = vm / np.maximum(speed, 1e-9)[:, None]
+        stopping = speed < c * step_s
+        vm = np.where(stopping[:, None], 0.0, vm - step_s * (gradient + c * unit))
+        resting = stopping & (np.hypot(*gradient.T) < c)
+        pm = pm + step_s * vm
+        p[moving], v[moving] = pm, vm
+        reach[moving] = np.maximum(reach[moving], (pm - start) @ direction)
+        distance = np.hypot(*(pm - hole).T)
+        closer = distance < nearest_distance[moving]
+        idx = np.flatnonzero(moving)[closer]
+        nearest[idx], nearest_distance[idx] = pm[closer], distance[closer]
+        outside = np.any((pm < field.lower) | (pm > field.upper), axis=1)
+        moving[np.flatnonzero(moving)[resting | outside]] = False
+    strength = np.log(np.maximum(reach, 0.05 * length) / (length + aim_past_hole_m))
+    direction_miss = wrap_deg(bearing_deg(nearest - start) - bearing_deg(line))
+    return strength, direction_miss

@@ -1,0 +1,164 @@
+"""The desired (swing, yaw) of the next putt, planned on a model of the green fitted from the
+paths seen so far (controllers.roll_model); beyond the thesis's per-part miss correction.
+
+After each putt the planner adds the path to its model, rolls a grid of candidate commands
+around the last one through the model, and refines around the best: the candidate whose modelled
+misses are the goal's (a reach `aim_past_hole_m` past the hole, a bearing through it). With
+`bias_correction` the goal is shifted by what the model got wrong on the last putt, so that a
+model that is off by a constant still lands the next putt (iterative learning control). When no
+candidate comes within `accept_cost`, the planner says nothing and the agent falls back to its
+per-part correction.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from controllers.roll_model import Launch, LaunchMap, SlopeField, modelled_misses, path_kinematics, \
+    stimp_decel_mps2, bearing_deg, wrap_deg
+
+STRENGTH_TOLERANCE = 0.05  # of log(reach / goal): 5 % of the reach
+LINE_TOLERANCE_M = 0.03  # the bearing miss's tolerance is this sideways at the hole
+NEWTON_STEPS = 3
+NEARNESS_WEIGHT = 0.1  # cost of moving the whole coarse span, against 1 for a miss of one tolerance
+
+
+@dataclasses.dataclass(frozen=True)
+class PuttPath:
+    """What the planner reads of one putt: the ball's path sampled at a fixed interval from the
+    start (times in s, green-plane positions in m), the hole, and the grass's stimp."""
+
+    times_s: np.ndarray
+    xy_m: np.ndarray
+    hole_xy_m: tuple[float, float]
+    stimp_ft: float
+
+
+class RollPlanner:
+    """Plans on one green at a time: `situation` (the observed states) changing starts afresh."""
+
+    def __init__(self, config, *, swing_limits: tuple[float, float], yaw_limits: tuple[float, float],
+                 aim_past_hole_m: float):
+        self.config = config
+        self.swing_limits, self.yaw_limits = swing_limits, yaw_limits
+        self.aim_past_hole_m = aim_past_hole_m
+        self.situation: list | None = None
+        self.frame: tuple | None = None  # (start_xy, hole_xy, stimp_ft)
+        self.field: SlopeField | None = None
+        self.launches = LaunchMap()
+
+    def _start(self, situation: list, start_xy, hole_xy, stimp_ft: float) -> None:
+        c = self.config
+        start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)
+        self.situation, self.frame = situation, (start.tolist(), hole.tolist(), float(stimp_ft))
+        self.field = SlopeField(np.minimum(start, hole) - c.margin_m, np.maximum(start, hole) + c.margin_m,
+                                spacing_m=c.spacing_m, ridge=c.ridge, smoothing=c.smoothing, decel_prior_mps2=stimp_decel_mps2(stimp_ft),
+                                decel_prior_weight=c.decel_prior_weight)
+        self.launches = LaunchMap()
+
+    def observe(self, situation: list, swing_radps: float, yaw_deg: float, putt: PuttPath) -> None:
+        """Add one putt's path to the model."""
+        path, times_s = np.asarray(putt.xy_m, float), np.asarray(putt.times_s, float)
+        if situation != self.situation:
+            self._start(situation, path[0], putt.hole_xy_m, putt.stimp_ft)
+        kinematics = path_kinematics(times_s, path, putt.hole_xy_m)
+        if kinematics.skid_end is None:
+            return
+        self.field.add(kinematics)
+        self.field.solve()
+        skid_end = path[kinematics.skid_end]
+        index = kinematics.skid_end
+        velocity = (path[index + 1] - path[index - 1]) / (times_s[index + 1] - times_s[index - 1])
+        offset = skid_end - path[0]
+        self.launches.add(Launch(swing_radps, yaw_deg, float(np.hypot(*offset)),
+                                 float(wrap_deg(bearing_deg(offset) - yaw_deg)), float(np.hypot(*velocity)),
+                                 float(wrap_deg(bearing_deg(velocity) - yaw_deg))))
+
+    def _misses(self, log_swing, yaw) -> tuple[np.ndarray, np.ndarray]:
+        start, hole, _ = self.frame
+        positions, velocities = self.launches.predict(np.exp(log_swing), yaw, start)
+        return modelled_misses(self.field, positions, velocities, start_xy=start, hole_xy=hole,
+                               aim_past_hole_m=self.aim_past_hole_m, step_s=self.config.step_s,
+                               max_time_s=self.config.max_time_s)
+
+    def _cost(self, log_swing, yaw, goal, origin, tolerances) -> np.ndarray:
+        strength, direction = self._misses(log_swing, yaw)
+        c = self.config
+        return (((strength - goal[0]) / tolerances[0]) ** 2 + ((direction - goal[1]) / tolerances[1]) ** 2
+                + NEARNESS_WEIGHT * (((log_swing - origin[0]) / c.swing_span) ** 2
+                                     + ((yaw - origin[1]) / c.yaw_span_deg) ** 2))
+
+    def _clip(self, log_swing, yaw):
+        return (np.clip(log_swing, *(math.log(v) for v in self.swing_limits)), np.clip(yaw, *self.yaw_limits))
+
+    def _search(self, centre, spans, points, goal, origin, tolerances):
+        """The grid's best candidate (log swing, yaw) and its cost."""
+        log_swing, yaw = self._clip(centre[0] + np.linspace(-spans[0], spans[0], points[0]),
+                                    centre[1] + np.linspace(-spans[1], spans[1], points[1]))
+        grid_s, grid_y = (g.ravel() for g in np.meshgrid(log_swing, yaw, indexing="ij"))
+        cost = self._cost(grid_s, grid_y, goal, origin, tolerances)
+        best = int(np.argmin(cost))
+        return (float(grid_s[best]), float(grid_y[best])), float(cost[best])
+
+    def _newton(self, point, cost, steps, goal, origin, tolerances):
+        """Newton steps on the modelled misses from `point`, with the model's Jacobian by finite
+        differences (a tenth of the fine grid's steps); each kept only if it lowers the cost."""
+        for _ in range(NEWTON_STEPS):
+            delta = (0.1 * steps[0], 0.1 * steps[1])
+            log_swing = np.array([point[0], point[0] + delta[0], point[0]])
+            yaw = np.array([point[1], point[1], point[1] + delta[1]])
+            strength, direction = self._misses(log_swing, yaw)
+            misses = np.stack([strength, direction])  # (2, 3)
+            jacobian = (misses[:, 1:] - misses[:, :1]) / np.array(delta)
+            if abs(np.linalg.det(jacobian)) < 1e-12:
+                break
+            step = np.linalg.solve(jacobian, np.asarray(goal) - misses[:, 0])
+            step = np.clip(step, [-s for s in steps], steps)
+            candidate = self._clip(np.array([point[0] + step[0]]), np.array([point[1] + step[1]]))
+            new_cost = float(self._cost(*candidate, goal, origin, tolerances)[0])
+            if new_cost >= cost:
+                break
+            point, cost = (float(candidate[0][0]), float(candidate[1][0])), new_cost
+        return point, cost
+
+    def plan(self, swing_radps: float, yaw_deg: float, misses: dict) -> tuple[float, float] | None:
+        """The next (swing, yaw), or None when the model has no path yet, no good candidate, or
+        only the last command again. `misses`: the last putt's observed part misses (None: not
+        informative)."""
+        if self.field is None or not self.launches.launches:
+            return None
+        c = self.config
+        start, hole, _ = self.frame
+        length = float(np.hypot(*(np.asarray(hole) - start)))
+        tolerances = (STRENGTH_TOLERANCE, math.degrees(math.atan2(LINE_TOLERANCE_M, length)))
+        origin = (math.log(swing_radps), yaw_deg)
+        goal = np.zeros(2)
+        if c.bias_correction:
+            modelled = [float(m[0]) for m in self._misses(np.array([origin[0]]), np.array([origin[1]]))]
+            goal = np.array([modelled[i] - misses[name] if misses[name] is not None else 0.0
+                             for i, name in enumerate(("strength", "direction"))])
+        best, _ = self._search(origin, (c.swing_span, c.yaw_span_deg), c.coarse_points, goal, origin, tolerances)
+        steps = (2 * c.swing_span / (c.coarse_points[0] - 1), 2 * c.yaw_span_deg / (c.coarse_points[1] - 1))
+        best, cost = self._search(best, steps, c.fine_points, goal, origin, tolerances)
+        fine_steps = (2 * steps[0] / (c.fine_points[0] - 1), 2 * steps[1] / (c.fine_points[1] - 1))
+        best, cost = self._newton(best, cost, fine_steps, goal, origin, tolerances)
+        if cost > c.accept_cost or (abs(best[0] - origin[0]) < 1e-6 and abs(best[1] - origin[1]) < 1e-4):
+            return None
+        return math.exp(best[0]), best[1]
+
+    def state(self) -> dict:
+        return {"situation": self.situation, "frame": self.frame, "launches": self.launches.state(),
+                "field": None if self.field is None else {k: (v.tolist() if isinstance(v, np.ndarray) else v)
+                                                          for k, v in self.field.state().items()}}
+
+    def load_state(self, state: dict) -> None:
+        self.situation, self.frame, self.field = None, None, None
+        self.launches = LaunchMap()
+        if state["frame"] is not None:
+            start, hole, stimp = state["frame"]
+            self._start(state["situation"], start, hole, stimp)
+            self.launches.load_state(state["launches"])
+            self.field.load_state(state["field"])
