@@ -18,6 +18,9 @@ After each putt the FQL learns from its part's reward (Eq. 2.10), and the ANFIS 
 theta_d = theta - bearing miss, the thesis's reading; or a secant step on the last two putts,
 optionally kept inside the bracket of the newest short and long commands ("bracketed").
 The miss is read where the ball stopped or from its path (preset `miss_from`, see part_misses).
+With a `[planner]` in the preset (beyond the thesis, controllers.roll_planner), the desired
+(swing, yaw) of both parts is planned on a slope model fitted from the ball paths seen so far,
+and the per-part correction is the fallback when the planner has nothing good.
 The ANFIS works in normalised units: its input is the decision scaled from the preset's
 input_range to [0, 1] (plus any `context` states, each scaled from its range), its output the
 command scaled from the actuator range to [0, 1], so that its GD rates do not depend on units.
@@ -296,7 +299,7 @@ class PuttingAgent:
         }
         if self.planner is not None and path is not None and stop_reason != "holed":
             self.planner.observe(situation, swing, yaw, path)
-            planned = self.planner.plan(swing, yaw, misses)
+            planned = self.planner.plan(swing, yaw, path)
             if planned is not None:
                 desired = {"strength": planned[0], "direction": planned[1]}
         for name, part in self.parts.items():
@@ -313,7 +316,9 @@ class PuttingAgent:
                  "rng_state": json.dumps(self.rng.bit_generator.state),
                  "correctors": json.dumps({name: c.state() for name, c in self.correctors.items()})}
         if self.planner is not None:
-            state["planner"] = json.dumps(self.planner.state())
+            planner = self.planner.state()
+            state["planner"] = json.dumps({k: v for k, v in planner.items() if not isinstance(v, np.ndarray)})
+            state.update({f"planner.{k}": v for k, v in planner.items() if isinstance(v, np.ndarray)})
         for name, part in self.parts.items():
             state.update({f"{name}.{k}": v for k, v in part.state_dict().items()})
         return state
@@ -331,7 +336,9 @@ class PuttingAgent:
         for name, corrector_state in json.loads(state["correctors"]).items():
             self.correctors[name].load_state(corrector_state)
         if self.planner is not None:
-            self.planner.load_state(json.loads(state["planner"]))
+            planner = json.loads(state["planner"])
+            planner.update({k[len("planner."):]: v for k, v in state.items() if k.startswith("planner.")})
+            self.planner.load_state(planner)
 
     def save(self, path) -> None:
         persistence.save_state(path, self.state_dict(), kind=self.KIND)

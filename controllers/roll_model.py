@@ -9,10 +9,9 @@ written out: on a smooth surface a ball that rolls without slipping obeys
 with c the rolling resistance's deceleration (the stimpmeter's c = v0² / 2d). `SlopeField` fits
 H as a sum of Gaussian bumps by ridge least squares on the accelerations along the paths (linear
 in the bumps' weights and c). `LaunchMap` learns where the ball is, and how fast, when its skid
-after the strike ends, as a function of the swing and yaw commands. `RollPlanner` rolls a grid of
-candidate commands through the fitted model at once, and picks the one whose modelled miss (the
-same reading as the agent's: the furthest reach along the line, the bearing nearest the hole) is
-the goal's. Nothing here imports MuJoCo: the paths are plain (time, x, y) samples.
+after the strike ends, as a function of the swing and yaw commands. `RollPlanner`
+(controllers.roll_planner) rolls a grid of candidate commands through the fitted model at once,
+and picks the one whose modelled pass by the hole (`hole_approach`) is the goal's. Nothing here imports MuJoCo: the paths are plain (time, x, y) samples.
 """
 
 from __future__ import annotations
@@ -26,7 +25,7 @@ STIMP_RELEASE_MPS = 1.83  # the stimpmeter's release speed
 FOOT_M = 0.3048
 DIFFERENCE_SAMPLES = 3  # accelerations by central differences over this many path samples either way
 MOVED_M = 1e-3  # the ball has left the start once it is this far from it
-SKID_DECEL_MPS2 = 2.5  # a skidding ball slows at about the sliding friction's 0.4 g = 3.9 m/s²; rolling, far less
+SLIP_FRACTION = 0.05  # the ball rolls once its contact point slips slower than this share of its speed
 SETTLE_S = 0.1  # the slip dies out over about this long after the skid's hard braking ends: not fitted
 MIN_FIT_SPEED_MPS = 0.05  # slower samples are left out of the fit (rolling resistance is ill-defined at rest)
 HOLE_CLEARANCE_M = 0.15  # samples this close to the hole are left out (the cup's edge is not the green)
@@ -48,8 +47,27 @@ class PathKinematics:
     skid_end_time_s: float  # from the moment the ball left the start
 
 
-def path_kinematics(times_s, path_xy, hole_xy) -> PathKinematics:
-    """Central differences along a path (over DIFFERENCE_SAMPLES either way); its rolling part."""
+def angular_velocities(times_s, quats_wxyz) -> np.ndarray:
+    """World-frame angular velocity (N, 3) of a body from its orientations, by central differences
+    (q(t + dt) = exp(ω dt / 2) q(t)); the first and last rows are 0."""
+    times, q = np.asarray(times_s, float), np.asarray(quats_wxyz, float)
+    omega = np.zeros((len(q), 3))
+    if len(q) < 3:
+        return omega
+    a, b = q[2:], q[:-2] * np.array([1.0, -1.0, -1.0, -1.0])  # q(t + dt), conj(q(t - dt))
+    w = a[:, 0] * b[:, 0] - np.einsum("ij,ij->i", a[:, 1:], b[:, 1:])
+    vec = a[:, :1] * b[:, 1:] + b[:, :1] * a[:, 1:] + np.cross(a[:, 1:], b[:, 1:])
+    vec *= np.sign(w)[:, None] + (w == 0)[:, None]  # the shorter way round
+    norm = np.linalg.norm(vec, axis=1)
+    angle = 2.0 * np.arctan2(norm, np.abs(w))
+    axis = vec / np.maximum(norm, 1e-15)[:, None]
+    omega[1:-1] = axis * (angle / np.maximum(times[2:] - times[:-2], 1e-12))[:, None]
+    return omega
+
+
+def path_kinematics(times_s, path_xy, quats_wxyz, hole_xy, *, ball_radius_m: float) -> PathKinematics:
+    """Central differences along a path (over DIFFERENCE_SAMPLES either way); its rolling part:
+    from where the contact point's slip |v - r ω × ẑ| falls under SLIP_FRACTION of the speed."""
     times, path = np.asarray(times_s, float), np.asarray(path_xy, float)
     k = DIFFERENCE_SAMPLES
     empty = np.zeros((0, 2))
@@ -62,9 +80,11 @@ def path_kinematics(times_s, path_xy, hole_xy) -> PathKinematics:
     acceleration = 2 * ((path[2 * k:] - path[centre]) / ahead[:, None]
                         - (path[centre] - path[:-2 * k]) / behind[:, None]) / (ahead + behind)[:, None]
     speed = np.hypot(*velocity.T)
-    along = np.einsum("ij,ij->i", acceleration, velocity) / np.maximum(speed, 1e-9)
     index = np.arange(k, len(path) - k)
-    rolling = (index > moved[0] + k) & (-along < SKID_DECEL_MPS2) & (speed > MIN_FIT_SPEED_MPS)
+    omega = angular_velocities(times, quats_wxyz)[centre]
+    rolling_velocity = ball_radius_m * np.stack([omega[:, 1], -omega[:, 0]], axis=-1)
+    slip = np.hypot(*(velocity - rolling_velocity).T)
+    rolling = (index > moved[0] + k) & (slip < SLIP_FRACTION * speed) & (speed > MIN_FIT_SPEED_MPS)
     if not rolling.any():
         return PathKinematics(empty, empty, empty, None, math.nan)
     first = int(np.argmax(rolling))
@@ -234,19 +254,42 @@ def wrap_deg(angle_deg):
     return (np.asarray(angle_deg) + 180.0) % 360.0 - 180.0
 
 
-def modelled_misses(field: SlopeField, positions, velocities, *, start_xy, hole_xy, aim_past_hole_m: float,
-                    step_s: float, max_time_s: float) -> tuple[np.ndarray, np.ndarray]:
+def hole_approach(nearest_xy, velocity_xy, *, start_xy, hole_xy, decel_mps2: float, aim_past_hole_m: float):
+    """How a ball's pass by the hole misses, from the point of its path nearest the hole and its
+    velocity there (arrays (N, 2)): (strength, side), both in metres.
+
+    strength = v² / 2c - (the hole's distance ahead along the travel) - aim: the flat-green roll
+    left beyond the hole, less the aim; a ball that stops short counts its shortfall. side: the
+    hole's sideways offset from the travel direction (+ left of it). A ball slower than
+    MIN_FIT_SPEED_MPS there is read along the start -> ball direction instead."""
+    nearest, velocity = np.asarray(nearest_xy, float), np.asarray(velocity_xy, float)
+    to_hole = np.asarray(hole_xy, float) - nearest
+    speed = np.hypot(*velocity.T)
+    from_start = nearest - np.asarray(start_xy, float)
+    heading = np.where((speed > MIN_FIT_SPEED_MPS)[:, None], velocity, from_start)
+    heading = heading / np.maximum(np.hypot(*heading.T), 1e-9)[:, None]
+    ahead = np.einsum("ij,ij->i", to_hole, heading)
+    side = heading[:, 0] * to_hole[:, 1] - heading[:, 1] * to_hole[:, 0]
+    return speed**2 / (2.0 * decel_mps2) - ahead - aim_past_hole_m, side
+
+
+def path_approach(times_s, path_xy, **reading) -> tuple[float, float]:
+    """hole_approach of an observed path (its velocities by central differences)."""
+    times, path = np.asarray(times_s, float), np.asarray(path_xy, float)
+    i = int(np.argmin(np.hypot(*(path - np.asarray(reading["hole_xy"], float)).T)))
+    lo, hi = max(i - 1, 0), min(i + 1, len(path) - 1)
+    velocity = (path[hi] - path[lo]) / max(times[hi] - times[lo], 1e-9)
+    strength, side = hole_approach(path[i:i + 1], velocity[None, :], **reading)
+    return float(strength[0]), float(side[0])
+
+
+def modelled_approach(field: SlopeField, positions, velocities, *, start_xy, hole_xy, aim_past_hole_m: float,
+                      step_s: float, max_time_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Roll balls from (positions, velocities) on the fitted field, all at once (semi-implicit
-    Euler), until each rests or leaves the field; returns each one's (strength miss
-    log(reach / (length + aim)), bearing miss in degrees of the path point nearest the hole),
-    the agent's path reading (controllers.putting_agent.part_misses)."""
-    start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)
-    line = hole - start
-    length = float(np.hypot(*line))
-    direction = line / length
+    Euler), until each rests or leaves the field; returns each one's hole_approach."""
+    hole = np.asarray(hole_xy, float)
     p, v = np.array(positions, float), np.array(velocities, float)
-    reach = (p - start) @ direction
-    nearest = p.copy()
+    nearest, nearest_velocity = p.copy(), v.copy()
     nearest_distance = np.hypot(*(p - hole).T)
     moving = np.ones(len(p), bool)
     c = field.decel_mps2
@@ -262,13 +305,11 @@ def modelled_misses(field: SlopeField, positions, velocities, *, start_xy, hole_
         resting = stopping & (np.hypot(*gradient.T) < c)
         pm = pm + step_s * vm
         p[moving], v[moving] = pm, vm
-        reach[moving] = np.maximum(reach[moving], (pm - start) @ direction)
         distance = np.hypot(*(pm - hole).T)
         closer = distance < nearest_distance[moving]
         idx = np.flatnonzero(moving)[closer]
-        nearest[idx], nearest_distance[idx] = pm[closer], distance[closer]
+        nearest[idx], nearest_velocity[idx], nearest_distance[idx] = pm[closer], vm[closer], distance[closer]
         outside = np.any((pm < field.lower) | (pm > field.upper), axis=1)
         moving[np.flatnonzero(moving)[resting | outside]] = False
-    strength = np.log(np.maximum(reach, 0.05 * length) / (length + aim_past_hole_m))
-    direction_miss = wrap_deg(bearing_deg(nearest - start) - bearing_deg(line))
-    return strength, direction_miss
+    return hole_approach(nearest, nearest_velocity, start_xy=start_xy, hole_xy=hole, decel_mps2=c,
+                         aim_past_hole_m=aim_past_hole_m)

@@ -2,8 +2,9 @@
 paths seen so far (controllers.roll_model); beyond the thesis's per-part miss correction.
 
 After each putt the planner adds the path to its model, rolls a grid of candidate commands
-around the last one through the model, and refines around the best: the candidate whose modelled
-misses are the goal's (a reach `aim_past_hole_m` past the hole, a bearing through it). With
+around the last one through the model, refines around the best with a finer grid and Newton
+steps: the candidate whose modelled pass by the hole (roll_model.hole_approach) goes through it
+with STRENGTH_WINDOW_M of the roll `aim_past_hole_m` past it left over. With
 `bias_correction` the goal is shifted by what the model got wrong on the last putt, so that a
 model that is off by a constant still lands the next putt (iterative learning control). When no
 candidate comes within `accept_cost`, the planner says nothing and the agent falls back to its
@@ -17,24 +18,29 @@ import math
 
 import numpy as np
 
-from controllers.roll_model import Launch, LaunchMap, SlopeField, modelled_misses, path_kinematics, \
-    stimp_decel_mps2, bearing_deg, wrap_deg
+from controllers.roll_model import Launch, LaunchMap, SlopeField, bearing_deg, modelled_approach, path_approach, \
+    path_kinematics, stimp_decel_mps2, wrap_deg
 
-STRENGTH_TOLERANCE = 0.05  # of log(reach / goal): 5 % of the reach
-LINE_TOLERANCE_M = 0.03  # the bearing miss's tolerance is this sideways at the hole
+STRENGTH_WINDOW_M = (-0.3, 0.6)  # the strength reading within this of the goal is fine (the ball drops up to ~1 m/s)
+TOLERANCES_M = (0.05, 0.03)  # of the strength beyond that window, and of the side
+CENTRE_WEIGHT = 0.5  # inside the window, the cost of its edge against its centre (a margin for the model's errors)
+BIAS_LIMITS_M = (0.5, 0.3)  # a model this far off the last putt is in another regime (crested, or not): no plan
 NEWTON_STEPS = 3
 NEARNESS_WEIGHT = 0.1  # cost of moving the whole coarse span, against 1 for a miss of one tolerance
 
 
 @dataclasses.dataclass(frozen=True)
 class PuttPath:
-    """What the planner reads of one putt: the ball's path sampled at a fixed interval from the
-    start (times in s, green-plane positions in m), the hole, and the grass's stimp."""
+    """What the planner reads of one putt: the ball's path from the start (times in s, green-plane
+    positions in m, orientations as w, x, y, z quaternions), the hole, the grass's stimp, and
+    the ball's radius (its spin tells when its skid ends)."""
 
     times_s: np.ndarray
     xy_m: np.ndarray
+    quats_wxyz: np.ndarray
     hole_xy_m: tuple[float, float]
     stimp_ft: float
+    ball_radius_m: float
 
 
 class RollPlanner:
@@ -64,7 +70,7 @@ class RollPlanner:
         path, times_s = np.asarray(putt.xy_m, float), np.asarray(putt.times_s, float)
         if situation != self.situation:
             self._start(situation, path[0], putt.hole_xy_m, putt.stimp_ft)
-        kinematics = path_kinematics(times_s, path, putt.hole_xy_m)
+        kinematics = path_kinematics(times_s, path, putt.quats_wxyz, putt.hole_xy_m, ball_radius_m=putt.ball_radius_m)
         if kinematics.skid_end is None:
             return
         self.field.add(kinematics)
@@ -80,14 +86,18 @@ class RollPlanner:
     def _misses(self, log_swing, yaw) -> tuple[np.ndarray, np.ndarray]:
         start, hole, _ = self.frame
         positions, velocities = self.launches.predict(np.exp(log_swing), yaw, start)
-        return modelled_misses(self.field, positions, velocities, start_xy=start, hole_xy=hole,
+        return modelled_approach(self.field, positions, velocities, start_xy=start, hole_xy=hole,
                                aim_past_hole_m=self.aim_past_hole_m, step_s=self.config.step_s,
                                max_time_s=self.config.max_time_s)
 
     def _cost(self, log_swing, yaw, goal, origin, tolerances) -> np.ndarray:
-        strength, direction = self._misses(log_swing, yaw)
+        strength, side = self._misses(log_swing, yaw)
         c = self.config
-        return (((strength - goal[0]) / tolerances[0]) ** 2 + ((direction - goal[1]) / tolerances[1]) ** 2
+        low, high = STRENGTH_WINDOW_M
+        outside = np.clip(strength - goal[0] - high, 0.0, None) + np.clip(strength - goal[0] - low, None, 0.0)
+        off_centre = (strength - goal[0] - 0.5 * (low + high)) / (0.5 * (high - low))
+        return ((outside / tolerances[0]) ** 2 + CENTRE_WEIGHT * np.minimum(off_centre**2, 1.0)
+                + ((side - goal[1]) / tolerances[1]) ** 2
                 + NEARNESS_WEIGHT * (((log_swing - origin[0]) / c.swing_span) ** 2
                                      + ((yaw - origin[1]) / c.yaw_span_deg) ** 2))
 
@@ -104,18 +114,28 @@ class RollPlanner:
         return (float(grid_s[best]), float(grid_y[best])), float(cost[best])
 
     def _newton(self, point, cost, steps, goal, origin, tolerances):
-        """Newton steps on the modelled misses from `point`, with the model's Jacobian by finite
-        differences (a tenth of the fine grid's steps); each kept only if it lowers the cost."""
+        """Newton steps on the modelled hole approach from `point`, with the model's Jacobian by
+        finite differences (a tenth of the fine grid's steps); each kept only if it lowers the
+        cost. While the strength is inside STRENGTH_WINDOW_M only the side is solved for, along
+        the yaw; outside it both, for the window's nearer edge."""
+        low, high = STRENGTH_WINDOW_M
         for _ in range(NEWTON_STEPS):
             delta = (0.1 * steps[0], 0.1 * steps[1])
             log_swing = np.array([point[0], point[0] + delta[0], point[0]])
             yaw = np.array([point[1], point[1], point[1] + delta[1]])
-            strength, direction = self._misses(log_swing, yaw)
-            misses = np.stack([strength, direction])  # (2, 3)
-            jacobian = (misses[:, 1:] - misses[:, :1]) / np.array(delta)
-            if abs(np.linalg.det(jacobian)) < 1e-12:
-                break
-            step = np.linalg.solve(jacobian, np.asarray(goal) - misses[:, 0])
+            strength, side = self._misses(log_swing, yaw)
+            target_strength = float(np.clip(strength[0], goal[0] + low, goal[0] + high))
+            if target_strength == strength[0]:
+                slope = (side[2] - side[0]) / delta[1]
+                if abs(slope) < 1e-12:
+                    break
+                step = np.array([0.0, (goal[1] - side[0]) / slope])
+            else:
+                misses = np.stack([strength, side])  # (2, 3)
+                jacobian = (misses[:, 1:] - misses[:, :1]) / np.array(delta)
+                if abs(np.linalg.det(jacobian)) < 1e-12:
+                    break
+                step = np.linalg.solve(jacobian, np.array([target_strength, goal[1]]) - misses[:, 0])
             step = np.clip(step, [-s for s in steps], steps)
             candidate = self._clip(np.array([point[0] + step[0]]), np.array([point[1] + step[1]]))
             new_cost = float(self._cost(*candidate, goal, origin, tolerances)[0])
@@ -124,22 +144,23 @@ class RollPlanner:
             point, cost = (float(candidate[0][0]), float(candidate[1][0])), new_cost
         return point, cost
 
-    def plan(self, swing_radps: float, yaw_deg: float, misses: dict) -> tuple[float, float] | None:
-        """The next (swing, yaw), or None when the model has no path yet, no good candidate, or
-        only the last command again. `misses`: the last putt's observed part misses (None: not
-        informative)."""
+    def plan(self, swing_radps: float, yaw_deg: float, putt: PuttPath) -> tuple[float, float] | None:
+        """The next (swing, yaw) after the putt (swing_radps, yaw_deg) that went along `putt`, or
+        None when the model has no path yet, no good candidate, or only the last command again."""
         if self.field is None or not self.launches.launches:
             return None
         c = self.config
         start, hole, _ = self.frame
-        length = float(np.hypot(*(np.asarray(hole) - start)))
-        tolerances = (STRENGTH_TOLERANCE, math.degrees(math.atan2(LINE_TOLERANCE_M, length)))
+        tolerances = TOLERANCES_M
         origin = (math.log(swing_radps), yaw_deg)
         goal = np.zeros(2)
         if c.bias_correction:
-            modelled = [float(m[0]) for m in self._misses(np.array([origin[0]]), np.array([origin[1]]))]
-            goal = np.array([modelled[i] - misses[name] if misses[name] is not None else 0.0
-                             for i, name in enumerate(("strength", "direction"))])
+            modelled = np.array([float(m[0]) for m in self._misses(np.array([origin[0]]), np.array([origin[1]]))])
+            observed = path_approach(putt.times_s, putt.xy_m, start_xy=start, hole_xy=hole,
+                                     decel_mps2=self.field.decel_mps2, aim_past_hole_m=self.aim_past_hole_m)
+            goal = modelled - np.array(observed)
+            if np.any(np.abs(goal) > BIAS_LIMITS_M):
+                return None
         best, _ = self._search(origin, (c.swing_span, c.yaw_span_deg), c.coarse_points, goal, origin, tolerances)
         steps = (2 * c.swing_span / (c.coarse_points[0] - 1), 2 * c.yaw_span_deg / (c.coarse_points[1] - 1))
         best, cost = self._search(best, steps, c.fine_points, goal, origin, tolerances)
@@ -150,9 +171,11 @@ class RollPlanner:
         return math.exp(best[0]), best[1]
 
     def state(self) -> dict:
+        """JSON-ready values plus the slope fit's normal equations as arrays (persistence format)."""
+        field = self.field.state() if self.field is not None else {"normal": np.zeros((0, 0)), "rhs": np.zeros(0),
+                                                                      "samples": 0}
         return {"situation": self.situation, "frame": self.frame, "launches": self.launches.state(),
-                "field": None if self.field is None else {k: (v.tolist() if isinstance(v, np.ndarray) else v)
-                                                          for k, v in self.field.state().items()}}
+                "samples": field["samples"], "normal": field["normal"], "rhs": field["rhs"]}
 
     def load_state(self, state: dict) -> None:
         self.situation, self.frame, self.field = None, None, None
@@ -161,4 +184,4 @@ class RollPlanner:
             start, hole, stimp = state["frame"]
             self._start(state["situation"], start, hole, stimp)
             self.launches.load_state(state["launches"])
-            self.field.load_state(state["field"])
+            self.field.load_state({key: state[key] for key in ("normal", "rhs", "samples")})

@@ -15,6 +15,7 @@ from controllers.putting_agent import PuttingAgent
 from controllers.roll_planner import PuttPath
 from putter.env import PuttingEnv
 from putter.rewards import RewardShape
+from putter.rules import BALL_RADIUS_M
 from putter.sim import PuttSimulator
 
 
@@ -90,8 +91,9 @@ def run_training(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_lo
                                   miss_bearing_deg=result.miss_bearing_deg,
                                   furthest_along_m=env.putt_length_m + result.path_miss_distance_m,
                                   nearest_bearing_miss_deg=result.path_miss_bearing_deg,
-                                  path=PuttPath(result.times_s, result.ball_positions_m[:, :2], env.green.hole_m,
-                                                env.green.stimp_ft))
+                                  path=PuttPath(result.times_s, result.ball_positions_m[:, :2],
+                                                result.ball_quats_wxyz, env.green.hole_m, env.green.stimp_ft,
+                                                BALL_RADIUS_M))
             if putt_log is not None:
                 putt_log(putt_record(episode, putt_index, putts, result, timestep.reward, decisions, desired), result)
             if recorder is not None:

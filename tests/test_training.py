@@ -12,9 +12,9 @@ import pytest
 
 from controllers.presets import load_preset
 from putter.cli import main
-from putter.experiments import EXPERIMENTS, RUN_COLUMNS, run_experiment
+from putter.experiments import EXPERIMENTS, RUN_COLUMNS, random_green_for, run_experiment
 from putter.greens import load_green, resolve_green
-from putter.training import train_to_directory
+from putter.training import make_agent, make_env, run_training, train_to_directory
 from tests.conftest import flat_green
 
 THESIS_PUTT_BUDGET = 1000
@@ -34,12 +34,17 @@ def test_agent_holes_out_on_single_hill_within_the_thesis_budget(tmp_path):
     assert config["preset"]["name"] == "thesis_2x2_3words" and config["seed"] == 0
 
 
-def test_save_load_continue_gives_the_same_decisions_as_uninterrupted_training(tmp_path):
-    green, preset = flat_green(start_m=(2.5, 1.0), hole_m=(2.0, 3.5)), load_preset("thesis_2x2_3words")
-    train_to_directory(green, preset, seed=5, episodes=2, max_putts=60, out=tmp_path / "straight")
-    train_to_directory(green, preset, seed=5, episodes=1, max_putts=60, out=tmp_path / "first",
+@pytest.mark.parametrize("name, green, max_putts", [
+    ("thesis_2x2_3words", flat_green(start_m=(2.5, 1.0), hole_m=(2.0, 3.5)), 60),
+    # tuned's planner mid-search: its slope model and launch map carry over (3 putts do not hole here)
+    ("tuned", random_green_for(2), 3),
+])
+def test_save_load_continue_gives_the_same_decisions_as_uninterrupted_training(tmp_path, name, green, max_putts):
+    preset = load_preset(name)
+    train_to_directory(green, preset, seed=5, episodes=2, max_putts=max_putts, out=tmp_path / "straight")
+    train_to_directory(green, preset, seed=5, episodes=1, max_putts=max_putts, out=tmp_path / "first",
                        save=tmp_path / "learned.npz")
-    train_to_directory(green, preset, seed=123, episodes=1, max_putts=60, out=tmp_path / "second",
+    train_to_directory(green, preset, seed=123, episodes=1, max_putts=max_putts, out=tmp_path / "second",
                        load=tmp_path / "learned.npz")
 
     def decisions(run, episode):
@@ -141,3 +146,14 @@ def test_generalize_measures_held_out_greens_by_putt_length(tmp_path):
     assert len((tmp_path / "heldout.csv").read_text().splitlines()) == 3
     again = run_generalize(preset_name="tuned", heldout=2, workers=1, out=tmp_path, train_greens=1, max_putts=15)
     assert again == table  # resumed: nothing redone, same numbers
+
+
+def test_tuned_planner_holes_a_crested_hill_that_the_per_part_correction_circles():
+    """Seed 21's green: a 0.2 m hill where a swing of 2.05 rad/s stops 1.6 m short and 2.10 crests
+    and runs past; the bracketed per-part correction took 131 putts (docs/RESULTS.md), tuned's
+    planner 5."""
+    green = random_green_for(21)
+    env = make_env(green, load_preset("tuned"), max_putts=15)
+    agent = make_agent(load_preset("tuned"), env.simulator, 21)
+    result = run_training(env, agent, episodes=1)
+    assert result.holed_per_episode[0] and result.first_episode_putts <= 8

@@ -1,0 +1,115 @@
+"""The green model fitted from ball paths, and the planner on it (controllers.roll_model, roll_planner)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from controllers.roll_model import (Launch, LaunchMap, SlopeField, angular_velocities, hole_approach,
+                                    modelled_approach, path_kinematics, stimp_decel_mps2)
+
+G_ROLL = 5.0 / 7.0 * 9.81  # a solid ball rolling on a slope accelerates at 5/7 g sin(angle)
+
+
+RADIUS_M = 0.02135
+
+
+def quat_multiply(a, b):
+    w1, v1, w2, v2 = a[0], a[1:], b[0], b[1:]
+    return np.r_[w1 * w2 - v1 @ v2, w1 * v2 + w2 * v1 + np.cross(v1, v2)]
+
+
+def rolled_path(start, velocity, gradient_of, decel, *, skid_s=0.0, sample_s=0.01, step_s=1e-4, time_s=4.0):
+    """A ball path obeying a = -gradient(p) - c v/|v|, sampled every `sample_s` like PuttSimulator's
+    (the first sample at rest on the start): first `skid_s` of sliding without spin under 3.9 m/s²
+    of braking, then rolling (ω = ẑ × v / r). Returns times, positions and orientations."""
+    p, v, q = np.array(start, float), np.array(velocity, float), np.array([1.0, 0.0, 0.0, 0.0])
+    times, points, quats = [0.0], [p.copy()], [q.copy()]
+    t, next_sample = 0.0, sample_s
+    while t < time_s and np.hypot(*v) > 0.02:
+        skidding = t < skid_s
+        v = v - step_s * (gradient_of(p) + (3.9 if skidding else decel) * v / np.hypot(*v))
+        p = p + step_s * v
+        omega = np.zeros(3) if skidding else np.array([-v[1], v[0], 0.0]) / RADIUS_M
+        half_angle = 0.5 * np.linalg.norm(omega) * step_s
+        if half_angle > 0:
+            axis = omega / np.linalg.norm(omega)
+            q = quat_multiply(np.r_[np.cos(half_angle), np.sin(half_angle) * axis], q)
+        t += step_s
+        if t >= next_sample - 1e-12:
+            times.append(t)
+            points.append(p.copy())
+            quats.append(q.copy())
+            next_sample += sample_s
+    return np.array(times), np.array(points), np.array(quats)
+
+
+def test_stimp_decel_is_the_stimpmeter_definition():
+    # 1.83 m/s stops after 10 ft = 3.048 m: c = v² / 2d = 0.549 m/s² (RESULTS: stimp 10, 0.549)
+    assert stimp_decel_mps2(10.0) == pytest.approx(1.83**2 / (2 * 3.048))
+    assert stimp_decel_mps2(10.0) == pytest.approx(0.549, abs=1e-3)
+
+
+def test_a_plane_slope_is_recovered_from_one_path():
+    """Along one path a slope along the travel and the rolling resistance look alike, so the fit
+    leans on the stimp's c (the prior, as in the presets); the slope then comes out right."""
+    slope = np.array([0.02, -0.03])  # rise over run
+    gradient = G_ROLL * slope
+    times, path, quats = rolled_path((1.0, 1.0), (0.3, 1.8), lambda p: gradient, 0.5, skid_s=0.15)
+    kinematics = path_kinematics(times, path, quats, hole_xy=(9.0, 9.0), ball_radius_m=RADIUS_M)
+    assert kinematics.skid_end is not None and 0.12 <= kinematics.skid_end_time_s <= 0.2
+    field = SlopeField((0.0, 0.0), (3.0, 6.0), spacing_m=0.4, ridge=1e-2, smoothing=1.0, decel_prior_mps2=0.5,
+                       decel_prior_weight=10.0)
+    field.add(kinematics)
+    field.solve()
+    assert field.decel_mps2 == pytest.approx(0.5, rel=0.02)
+    assert field.samples > 100
+    on_path = kinematics.positions_m[::20]
+    np.testing.assert_allclose(field.gradient(on_path), np.tile(gradient, (len(on_path), 1)), atol=0.02)
+
+
+def test_skid_samples_are_left_out_of_the_fit():
+    times, path, quats = rolled_path((1.0, 1.0), (0.0, 2.0), lambda p: np.zeros(2), 0.5, skid_s=0.3)
+    kinematics = path_kinematics(times, path, quats, hole_xy=(9.0, 9.0), ball_radius_m=RADIUS_M)
+    assert 0.28 <= kinematics.skid_end_time_s <= 0.32  # where the spin catches up
+    braking = -np.einsum("ij,ij->i", kinematics.accelerations_mps2, kinematics.velocities_mps) / np.hypot(
+        *kinematics.velocities_mps.T)
+    np.testing.assert_allclose(braking, 0.5, atol=0.01)  # none of the 3.9 m/s² of the skid
+
+
+def test_angular_velocity_from_orientations():
+    times = np.arange(5) * 0.01
+    angles = 3.0 * times  # 3 rad/s about the x axis
+    quats = np.stack([np.cos(angles / 2), np.sin(angles / 2), 0 * angles, 0 * angles], axis=-1)
+    np.testing.assert_allclose(angular_velocities(times, quats)[1:-1], [[3.0, 0.0, 0.0]] * 3, atol=1e-9)
+
+
+def test_hole_approach_hand_worked():
+    reading = {"start_xy": (0.0, 0.0), "hole_xy": (0.0, 4.0), "decel_mps2": 0.5, "aim_past_hole_m": 0.4}
+    # stopped 1 m short on the line: strength -1 - 0.4, side 0
+    strength, side = hole_approach([[0.0, 3.0]], [[0.0, 0.0]], **reading)
+    assert strength[0] == pytest.approx(-1.4) and side[0] == pytest.approx(0.0)
+    # passing 0.1 m right of the hole at 1 m/s: 1² / (2 · 0.5) - 0 - 0.4 = 0.6 left over; the hole is 0.1 m left
+    strength, side = hole_approach([[0.1, 4.0]], [[0.0, 1.0]], **reading)
+    assert strength[0] == pytest.approx(0.6) and side[0] == pytest.approx(0.1)
+
+
+def test_modelled_roll_on_flat_ground_stops_at_v2_over_2c():
+    field = SlopeField((-1.0, -1.0), (1.0, 6.0), spacing_m=0.4, ridge=1e-2, smoothing=1.0, decel_prior_mps2=0.5,
+                       decel_prior_weight=1.0)
+    field.solve()  # no paths: flat, with the prior's c
+    # A ball at 2 m/s rolls 2² / (2 · 0.5) = 4 m: aimed at a hole 3.6 m ahead it passes with 0.4 m to go.
+    strength, side = modelled_approach(field, [[0.0, 0.0]], [[0.0, 2.0]], start_xy=(0.0, 0.0), hole_xy=(0.0, 3.6),
+                                       aim_past_hole_m=0.4, step_s=0.005, max_time_s=10.0)
+    assert strength[0] == pytest.approx(0.0, abs=0.02) and side[0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_launch_map_is_affine_in_the_swing():
+    launches = LaunchMap()
+    for swing in (1.0, 2.0):
+        launches.add(Launch(swing, 90.0, 0.1 * swing**2, 0.0, 1.3 * swing + 0.01, 0.5))
+    positions, velocities = launches.predict(np.array([1.5]), np.array([80.0]), (1.0, 1.0))
+    assert np.hypot(*velocities[0]) == pytest.approx(1.3 * 1.5 + 0.01)
+    assert math.degrees(math.atan2(velocities[0, 1], velocities[0, 0])) == pytest.approx(80.5)
+    np.testing.assert_allclose(positions[0], (1.0 + 0.225 * math.cos(math.radians(80)),
+                                              1.0 + 0.225 * math.sin(math.radians(80))))
