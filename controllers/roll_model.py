@@ -11,7 +11,8 @@ H as a sum of Gaussian bumps by ridge least squares on the accelerations along t
 in the bumps' weights and c). `LaunchMap` learns where the ball is, and how fast, when its skid
 after the strike ends, as a function of the swing and yaw commands. `RollPlanner`
 (controllers.roll_planner) rolls a grid of candidate commands through the fitted model at once,
-and picks the one whose modelled pass by the hole (`hole_approach`) is the goal's. Nothing here imports MuJoCo: the paths are plain (time, x, y) samples.
+and picks the one whose modelled pass by the hole (`hole_approach`) is the goal's. Nothing here
+imports MuJoCo: the paths are plain (time, x, y, orientation) samples.
 """
 
 from __future__ import annotations

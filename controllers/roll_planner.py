@@ -7,8 +7,11 @@ steps: the candidate whose modelled pass by the hole (roll_model.hole_approach) 
 with STRENGTH_WINDOW_M of the roll `aim_past_hole_m` past it left over. With
 `bias_correction` the goal is shifted by what the model got wrong on the last putt, so that a
 model that is off by a constant still lands the next putt (iterative learning control). When no
-candidate comes within `accept_cost`, the planner says nothing and the agent falls back to its
-per-part correction.
+candidate comes within `accept_cost` (a hill whose crest sends every ball that clears it past
+the hole fast), it looks again for a faster pass that is closer to the hole's centre: the cup
+still takes a ball at FAST_SPEED_MPS within FAST_SIDE_M of its centre (RESULTS.md, cup capture
+off centre). When that fails too, it says nothing and the agent falls back to its per-part
+correction.
 """
 
 from __future__ import annotations
@@ -23,10 +26,22 @@ from controllers.roll_model import Launch, LaunchMap, SlopeField, bearing_deg, m
 
 STRENGTH_WINDOW_M = (-0.3, 0.6)  # the strength reading within this of the goal is fine (the ball drops up to ~1 m/s)
 TOLERANCES_M = (0.05, 0.03)  # of the strength beyond that window, and of the side
+FAST_SPEED_MPS = 1.4  # the fastest pass at the hole planned for when nothing slower is possible ...
+FAST_SIDE_M = 0.015  # ... and the side tolerance then (off-centre capture at 1.4 m/s: ~30 mm of the 54 mm radius)
 CENTRE_WEIGHT = 0.5  # inside the window, the cost of its edge against its centre (a margin for the model's errors)
 BIAS_LIMITS_M = (0.5, 0.3)  # a model this far off the last putt is in another regime (crested, or not): no plan
 NEWTON_STEPS = 3
 NEARNESS_WEIGHT = 0.1  # cost of moving the whole coarse span, against 1 for a miss of one tolerance
+
+
+@dataclasses.dataclass(frozen=True)
+class Target:
+    """What a candidate's modelled hole approach (strength, side) should be: `goal` (m), the strength
+    window around it that is fine, and the tolerances (m) of the strength outside it and of the side."""
+
+    goal: np.ndarray
+    window_m: tuple[float, float] = STRENGTH_WINDOW_M
+    tolerances_m: tuple[float, float] = TOLERANCES_M
 
 
 @dataclasses.dataclass(frozen=True)
@@ -90,10 +105,10 @@ class RollPlanner:
                                aim_past_hole_m=self.aim_past_hole_m, step_s=self.config.step_s,
                                max_time_s=self.config.max_time_s)
 
-    def _cost(self, log_swing, yaw, goal, origin, tolerances) -> np.ndarray:
+    def _cost(self, log_swing, yaw, target: Target, origin) -> np.ndarray:
         strength, side = self._misses(log_swing, yaw)
         c = self.config
-        low, high = STRENGTH_WINDOW_M
+        goal, (low, high), tolerances = target.goal, target.window_m, target.tolerances_m
         outside = np.clip(strength - goal[0] - high, 0.0, None) + np.clip(strength - goal[0] - low, None, 0.0)
         off_centre = (strength - goal[0] - 0.5 * (low + high)) / (0.5 * (high - low))
         return ((outside / tolerances[0]) ** 2 + CENTRE_WEIGHT * np.minimum(off_centre**2, 1.0)
@@ -104,21 +119,21 @@ class RollPlanner:
     def _clip(self, log_swing, yaw):
         return (np.clip(log_swing, *(math.log(v) for v in self.swing_limits)), np.clip(yaw, *self.yaw_limits))
 
-    def _search(self, centre, spans, points, goal, origin, tolerances):
+    def _search(self, centre, spans, points, target: Target, origin):
         """The grid's best candidate (log swing, yaw) and its cost."""
         log_swing, yaw = self._clip(centre[0] + np.linspace(-spans[0], spans[0], points[0]),
                                     centre[1] + np.linspace(-spans[1], spans[1], points[1]))
         grid_s, grid_y = (g.ravel() for g in np.meshgrid(log_swing, yaw, indexing="ij"))
-        cost = self._cost(grid_s, grid_y, goal, origin, tolerances)
+        cost = self._cost(grid_s, grid_y, target, origin)
         best = int(np.argmin(cost))
         return (float(grid_s[best]), float(grid_y[best])), float(cost[best])
 
-    def _newton(self, point, cost, steps, goal, origin, tolerances):
+    def _newton(self, point, cost, steps, target: Target, origin):
         """Newton steps on the modelled hole approach from `point`, with the model's Jacobian by
         finite differences (a tenth of the fine grid's steps); each kept only if it lowers the
-        cost. While the strength is inside STRENGTH_WINDOW_M only the side is solved for, along
+        cost. While the strength is inside the target's window only the side is solved for, along
         the yaw; outside it both, for the window's nearer edge."""
-        low, high = STRENGTH_WINDOW_M
+        goal, (low, high) = target.goal, target.window_m
         for _ in range(NEWTON_STEPS):
             delta = (0.1 * steps[0], 0.1 * steps[1])
             log_swing = np.array([point[0], point[0] + delta[0], point[0]])
@@ -138,11 +153,21 @@ class RollPlanner:
                 step = np.linalg.solve(jacobian, np.array([target_strength, goal[1]]) - misses[:, 0])
             step = np.clip(step, [-s for s in steps], steps)
             candidate = self._clip(np.array([point[0] + step[0]]), np.array([point[1] + step[1]]))
-            new_cost = float(self._cost(*candidate, goal, origin, tolerances)[0])
+            new_cost = float(self._cost(*candidate, target, origin)[0])
             if new_cost >= cost:
                 break
             point, cost = (float(candidate[0][0]), float(candidate[1][0])), new_cost
         return point, cost
+
+    def _refined_search(self, origin, target: Target):
+        """The coarse grid around `origin`, a fine grid one coarse step around its best, then
+        Newton steps: the best (log swing, yaw) for `target` and its cost."""
+        c = self.config
+        best, _ = self._search(origin, (c.swing_span, c.yaw_span_deg), c.coarse_points, target, origin)
+        steps = (2 * c.swing_span / (c.coarse_points[0] - 1), 2 * c.yaw_span_deg / (c.coarse_points[1] - 1))
+        best, cost = self._search(best, steps, c.fine_points, target, origin)
+        fine_steps = (2 * steps[0] / (c.fine_points[0] - 1), 2 * steps[1] / (c.fine_points[1] - 1))
+        return self._newton(best, cost, fine_steps, target, origin)
 
     def plan(self, swing_radps: float, yaw_deg: float, putt: PuttPath) -> tuple[float, float] | None:
         """The next (swing, yaw) after the putt (swing_radps, yaw_deg) that went along `putt`, or
@@ -151,7 +176,6 @@ class RollPlanner:
             return None
         c = self.config
         start, hole, _ = self.frame
-        tolerances = TOLERANCES_M
         origin = (math.log(swing_radps), yaw_deg)
         goal = np.zeros(2)
         if c.bias_correction:
@@ -161,11 +185,11 @@ class RollPlanner:
             goal = modelled - np.array(observed)
             if np.any(np.abs(goal) > BIAS_LIMITS_M):
                 return None
-        best, _ = self._search(origin, (c.swing_span, c.yaw_span_deg), c.coarse_points, goal, origin, tolerances)
-        steps = (2 * c.swing_span / (c.coarse_points[0] - 1), 2 * c.yaw_span_deg / (c.coarse_points[1] - 1))
-        best, cost = self._search(best, steps, c.fine_points, goal, origin, tolerances)
-        fine_steps = (2 * steps[0] / (c.fine_points[0] - 1), 2 * steps[1] / (c.fine_points[1] - 1))
-        best, cost = self._newton(best, cost, fine_steps, goal, origin, tolerances)
+        best, cost = self._refined_search(origin, Target(goal))
+        fast_high_m = FAST_SPEED_MPS**2 / (2.0 * self.field.decel_mps2) - self.aim_past_hole_m
+        if cost > c.accept_cost and fast_high_m > STRENGTH_WINDOW_M[1]:
+            fast = Target(goal, (STRENGTH_WINDOW_M[0], fast_high_m), (TOLERANCES_M[0], FAST_SIDE_M))
+            best, cost = self._refined_search(origin, fast)
         if cost > c.accept_cost or (abs(best[0] - origin[0]) < 1e-6 and abs(best[1] - origin[1]) < 1e-4):
             return None
         return math.exp(best[0]), best[1]
