@@ -27,7 +27,7 @@ from controllers.roll_model import Launch, LaunchMap, SlopeField, bearing_deg, m
 STRENGTH_WINDOW_M = (-0.3, 0.6)  # the strength reading within this of the goal is fine (the ball drops up to ~1 m/s)
 TOLERANCES_M = (0.05, 0.03)  # of the strength beyond that window, and of the side
 FAST_SPEED_MPS = 1.4  # the fastest pass at the hole planned for when nothing slower is possible ...
-FAST_SIDE_M = 0.015  # ... and the side tolerance then (off-centre capture at 1.4 m/s: ~30 mm of the 54 mm radius)
+FAST_SIDE_M = 0.015  # ... and the side tolerance then (the cup takes 1.4 m/s to ~0.4 of its 54 mm radius off centre)
 CENTRE_WEIGHT = 0.5  # inside the window, the cost of its edge against its centre (a margin for the model's errors)
 BIAS_LIMITS_M = (0.5, 0.3)  # a model this far off the last putt is in another regime (crested, or not): no plan
 NEWTON_STEPS = 3
