@@ -27,7 +27,7 @@ from controllers.roll_model import Launch, LaunchMap, SlopeField, bearing_deg, m
 STRENGTH_WINDOW_M = (-0.3, 0.6)  # the strength reading within this of the goal is fine (the ball drops up to ~1 m/s)
 TOLERANCES_M = (0.05, 0.03)  # of the strength beyond that window, and of the side
 FAST_SPEED_MPS = 1.4  # the fastest pass at the hole planned for when nothing slower is possible ...
-FAST_SIDE_M = 0.015  # ... and the side tolerance then (the cup takes 1.4 m/s to ~0.4 of its 54 mm radius off centre)
+FAST_SIDE_M = 0.015  # ... and the side tolerance then (the cup takes 1.4 m/s up to ~21 mm off centre: a margin)
 CENTRE_WEIGHT = 0.5  # inside the window, the cost of its edge against its centre (a margin for the model's errors)
 BIAS_LIMITS_M = (0.5, 0.3)  # a model this far off the last putt is in another regime (crested, or not): no plan
 NEWTON_STEPS = 3
@@ -186,10 +186,11 @@ class RollPlanner:
             if np.any(np.abs(goal) > BIAS_LIMITS_M):
                 return None
         best, cost = self._refined_search(origin, Target(goal))
-        fast_high_m = FAST_SPEED_MPS**2 / (2.0 * self.field.decel_mps2) - self.aim_past_hole_m
-        if cost > c.accept_cost and fast_high_m > STRENGTH_WINDOW_M[1]:
-            fast = Target(goal, (STRENGTH_WINDOW_M[0], fast_high_m), (TOLERANCES_M[0], FAST_SIDE_M))
-            best, cost = self._refined_search(origin, fast)
+        if cost > c.accept_cost:  # no slow pass: the fast target, if it reaches beyond the slow window
+            fast_high_m = FAST_SPEED_MPS**2 / (2.0 * self.field.decel_mps2) - self.aim_past_hole_m
+            if fast_high_m > STRENGTH_WINDOW_M[1]:
+                fast = Target(goal, (STRENGTH_WINDOW_M[0], fast_high_m), (TOLERANCES_M[0], FAST_SIDE_M))
+                best, cost = self._refined_search(origin, fast)
         if cost > c.accept_cost or (abs(best[0] - origin[0]) < 1e-6 and abs(best[1] - origin[1]) < 1e-4):
             return None
         return math.exp(best[0]), best[1]

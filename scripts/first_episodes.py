@@ -1,5 +1,5 @@
-"""Putts in the first episode of a preset on chosen seeds' random greens (the table5 protocol:
-`putter.experiments.random_green_for(seed)`, agent seeded with the seed, one episode).
+"""Putts in the first episode of a preset on chosen seeds' random greens (one table5 run per
+seed, `putter.experiments.run_one`, one episode).
 
     python scripts/first_episodes.py --preset tuned --seeds 2,14,21 [--max-putts 400] [--workers 2]
 
@@ -14,12 +14,12 @@ import functools
 from multiprocessing import Pool
 
 from controllers.presets import PresetError, load_preset
-from putter.experiments import random_green_for, train_on
+from putter.experiments import EXPERIMENTS, run_one
 
 
 def first_episode_putts(seed: int, *, preset: str, max_putts: int) -> int:
-    result, _, _ = train_on(random_green_for(seed), load_preset(preset), seed, episodes=1, max_putts=max_putts)
-    return result.first_episode_putts
+    row = run_one(EXPERIMENTS["table5"], seed, preset_name=preset, episodes=1, max_putts=max_putts)
+    return int(row["first_episode_putts"])
 
 
 def main() -> None:
