@@ -274,13 +274,18 @@ def hole_approach(nearest_xy, velocity_xy, *, start_xy, hole_xy, decel_mps2: flo
     return speed**2 / (2.0 * decel_mps2) - ahead - aim_past_hole_m, side
 
 
-def path_approach(times_s, path_xy, **reading) -> tuple[float, float]:
-    """hole_approach of an observed path (its velocities by central differences)."""
+def path_pass(times_s, path_xy, hole_xy) -> tuple[np.ndarray, np.ndarray]:
+    """An observed path's point nearest the hole and the ball's velocity there (central differences)."""
     times, path = np.asarray(times_s, float), np.asarray(path_xy, float)
-    i = int(np.argmin(np.hypot(*(path - np.asarray(reading["hole_xy"], float)).T)))
+    i = int(np.argmin(np.hypot(*(path - np.asarray(hole_xy, float)).T)))
     lo, hi = max(i - 1, 0), min(i + 1, len(path) - 1)
-    velocity = (path[hi] - path[lo]) / max(times[hi] - times[lo], 1e-9)
-    strength, side = hole_approach(path[i:i + 1], velocity[None, :], **reading)
+    return path[i], (path[hi] - path[lo]) / max(times[hi] - times[lo], 1e-9)
+
+
+def path_approach(times_s, path_xy, **reading) -> tuple[float, float]:
+    """hole_approach of an observed path."""
+    nearest, velocity = path_pass(times_s, path_xy, reading["hole_xy"])
+    strength, side = hole_approach(nearest[None, :], velocity[None, :], **reading)
     return float(strength[0]), float(side[0])
 
 

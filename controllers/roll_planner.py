@@ -12,6 +12,12 @@ the hole fast), it looks again for a faster pass that is closer to the hole's ce
 still takes a ball at FAST_SPEED_MPS within FAST_SIDE_M of its centre (RESULTS.md, cup capture
 off centre). When that fails too, it says nothing and the agent falls back to its per-part
 correction.
+
+Before any of that, a putt that passed the hole slowly enough to drop and close by is held
+(`_hold`): the next putt keeps its swing and only re-aims, on the line through the passes seen
+at that swing. On a hill's ridge the pass moves by decimetres for a change of swing far below
+the model's error, and with the bias correction's swing changes the planner circled there
+(RESULTS.md, `tuned`).
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ import math
 import numpy as np
 
 from controllers.roll_model import Launch, LaunchMap, SlopeField, bearing_deg, modelled_approach, path_approach, \
-    path_kinematics, stimp_decel_mps2, wrap_deg
+    path_kinematics, path_pass, stimp_decel_mps2, wrap_deg
 
 STRENGTH_WINDOW_M = (-0.3, 0.6)  # the strength reading within this of the goal is fine (the ball drops up to ~1 m/s)
 TOLERANCES_M = (0.05, 0.03)  # of the strength beyond that window, and of the side
@@ -32,6 +38,12 @@ CENTRE_WEIGHT = 0.5  # inside the window, the cost of its edge against its centr
 BIAS_LIMITS_M = (0.5, 0.3)  # a model this far off the last putt is in another regime (crested, or not): no plan
 NEWTON_STEPS = 3
 NEARNESS_WEIGHT = 0.1  # cost of moving the whole coarse span, against 1 for a miss of one tolerance
+HOLD_SPEED_MPS = 1.55  # a pass that reached the hole this slowly would drop, centred (1.54-1.82 m/s by bearing) ...
+HOLD_SIDE_M = 1.0  # ... and this close to it: the next putt keeps its swing and only re-aims
+HOLD_TRIES = 8  # held putts at one swing before the swing is nudged up by HOLD_BUMP (a ridge can split its balls)
+HOLD_BUMP = 0.005  # of log swing: also after a held swing re-aimed fell short of the hole (a crest's edge)
+HOLD_STEP_DEG = 2.0  # the most a held putt re-aims
+HOLD_SPREAD_DEG = 0.05  # passes spread over this much yaw measure the side's slope; closer ones take the model's
 
 
 @dataclasses.dataclass(frozen=True)
@@ -70,6 +82,7 @@ class RollPlanner:
         self.frame: tuple | None = None  # (start_xy, hole_xy, stimp_ft)
         self.field: SlopeField | None = None
         self.launches = LaunchMap()
+        self.passes: list[list[float]] = []  # [log swing, yaw, observed strength, side, pass speed] per putt
 
     def _start(self, situation: list, start_xy, hole_xy, stimp_ft: float) -> None:
         c = self.config
@@ -79,6 +92,7 @@ class RollPlanner:
                                 spacing_m=c.spacing_m, ridge=c.ridge, smoothing=c.smoothing, decel_prior_mps2=stimp_decel_mps2(stimp_ft),
                                 decel_prior_weight=c.decel_prior_weight)
         self.launches = LaunchMap()
+        self.passes = []
 
     def observe(self, situation: list, swing_radps: float, yaw_deg: float, putt: PuttPath) -> None:
         """Add one putt's path to the model."""
@@ -177,11 +191,16 @@ class RollPlanner:
         c = self.config
         start, hole, _ = self.frame
         origin = (math.log(swing_radps), yaw_deg)
+        observed = path_approach(putt.times_s, putt.xy_m, start_xy=start, hole_xy=hole,
+                                 decel_mps2=self.field.decel_mps2, aim_past_hole_m=self.aim_past_hole_m)
+        speed = float(np.hypot(*path_pass(putt.times_s, putt.xy_m, hole)[1]))
+        self.passes.append([origin[0], yaw_deg, observed[0], observed[1], speed])
+        held = self._hold(origin)
+        if held is not None:
+            return held
         goal = np.zeros(2)
         if c.bias_correction:
             modelled = np.array([float(m[0]) for m in self._misses(np.array([origin[0]]), np.array([origin[1]]))])
-            observed = path_approach(putt.times_s, putt.xy_m, start_xy=start, hole_xy=hole,
-                                     decel_mps2=self.field.decel_mps2, aim_past_hole_m=self.aim_past_hole_m)
             goal = modelled - np.array(observed)
             if np.any(np.abs(goal) > BIAS_LIMITS_M):
                 return None
@@ -195,12 +214,48 @@ class RollPlanner:
             return None
         return math.exp(best[0]), best[1]
 
+    def _holds(self, passed) -> bool:
+        """A pass [log swing, yaw, strength, side, speed] that reached the hole slowly enough to drop
+        there, centred, and went by within HOLD_SIDE_M of it."""
+        _, _, strength, side, speed = passed
+        return strength >= STRENGTH_WINDOW_M[0] and speed <= HOLD_SPEED_MPS and abs(side) <= HOLD_SIDE_M
+
+    def _hold(self, origin):
+        """After a putt that `_holds`: the same swing, re-aimed so that the line side = a + b yaw
+        through the held passes at this swing goes through the hole (b the model's slope unless
+        they spread over HOLD_SPREAD_DEG of yaw and agree with its sign). The swing is nudged up
+        by HOLD_BUMP after HOLD_TRIES held putts at it, or when the last one, re-aimed, fell short.
+        None when the last putt does not hold."""
+        last = self.passes[-1]
+        same = [p for p in self.passes if abs(p[0] - origin[0]) < 1e-6 and self._holds(p)]
+        if self._holds(last) and len(same) < HOLD_TRIES:
+            swing = origin[0]
+        elif self._holds(last) or (last[2] < STRENGTH_WINDOW_M[0] and same):
+            swing = origin[0] + HOLD_BUMP
+        else:
+            return None
+        same = np.array(same)
+        yaws, sides = same[:, 1], same[:, 3]
+        _, modelled = self._misses(np.full(2, origin[0]), origin[1] + np.array([-1.0, 1.0]) * HOLD_SPREAD_DEG)
+        slope = (modelled[1] - modelled[0]) / (2 * HOLD_SPREAD_DEG)
+        if np.ptp(yaws) >= HOLD_SPREAD_DEG:
+            measured = np.polyfit(yaws, sides, 1)[0]
+            if measured * slope > 0:
+                slope = measured
+        if abs(slope) < 1e-6:
+            return None
+        yaw = yaws.mean() - sides.mean() / slope
+        yaw = float(np.clip(np.clip(yaw, origin[1] - HOLD_STEP_DEG, origin[1] + HOLD_STEP_DEG), *self.yaw_limits))
+        if swing == origin[0] and abs(yaw - origin[1]) < 1e-4:
+            return None
+        return math.exp(swing), yaw
+
     def state(self) -> dict:
         """JSON-ready values plus the slope fit's normal equations as arrays (persistence format)."""
         field = self.field.state() if self.field is not None else {"normal": np.zeros((0, 0)), "rhs": np.zeros(0),
                                                                       "samples": 0}
         return {"situation": self.situation, "frame": self.frame, "launches": self.launches.state(),
-                "samples": field["samples"], "normal": field["normal"], "rhs": field["rhs"]}
+                "passes": self.passes, "samples": field["samples"], "normal": field["normal"], "rhs": field["rhs"]}
 
     def load_state(self, state: dict) -> None:
         self.situation, self.frame, self.field = None, None, None
@@ -210,3 +265,4 @@ class RollPlanner:
             self._start(state["situation"], start, hole, stimp)
             self.launches.load_state(state["launches"])
             self.field.load_state({key: state[key] for key in ("normal", "rhs", "samples")})
+            self.passes = [list(map(float, p)) for p in state.get("passes", [])]  # files saved before holds have none

@@ -113,3 +113,44 @@ def test_launch_map_is_affine_in_the_swing():
     assert math.degrees(math.atan2(velocities[0, 1], velocities[0, 0])) == pytest.approx(80.5)
     np.testing.assert_allclose(positions[0], (1.0 + 0.225 * math.cos(math.radians(80)),
                                               1.0 + 0.225 * math.sin(math.radians(80))))
+
+
+@pytest.fixture
+def held_planner():
+    """A planner whose model says the pass moves 0.5 m to the right per degree of yaw."""
+    from controllers.presets import load_preset
+    from controllers.roll_planner import RollPlanner
+
+    planner = RollPlanner(load_preset("tuned").planner, swing_limits=(0.1, 10.0), yaw_limits=(-45.0, 225.0),
+                          aim_past_hole_m=0.4)
+    planner._misses = lambda log_swing, yaw: (np.zeros(len(yaw)), -0.5 * (np.asarray(yaw) - 100.0))
+    return planner
+
+
+def test_a_held_pass_keeps_its_swing_and_re_aims_on_the_models_slope(held_planner):
+    held_planner.passes = [[0.8, 100.0, 1.0, 0.1, 1.3]]  # log swing, yaw, strength, side (m), speed (m/s)
+    swing, yaw = held_planner._hold((0.8, 100.0))
+    assert swing == pytest.approx(math.exp(0.8)) and yaw == pytest.approx(100.2)  # 100 - 0.1 / -0.5
+
+
+def test_held_passes_at_one_swing_measure_the_slope_when_it_agrees_in_sign(held_planner):
+    held_planner.passes = [[0.8, 100.0, 1.0, 0.1, 1.3], [0.8, 100.2, 1.0, -0.3, 1.3]]  # -2 m/deg
+    assert held_planner._hold((0.8, 100.2))[1] == pytest.approx(100.1 - (-0.1) / -2.0)
+    held_planner.passes[1][3] = 0.3  # +1 m/deg, against the model: its -0.5 is kept
+    assert held_planner._hold((0.8, 100.2))[1] == pytest.approx(100.1 - 0.2 / -0.5)
+
+
+def test_a_held_swing_that_falls_short_is_nudged_up(held_planner):
+    held_planner.passes = [[0.8, 100.0, 1.0, 0.1, 1.3], [0.8, 100.2, -1.0, 2.0, 0.0]]
+    swing, yaw = held_planner._hold((0.8, 100.2))
+    assert swing == pytest.approx(math.exp(0.805)) and yaw == pytest.approx(100.2)
+    held_planner.passes = [[0.8, 100.0 + 0.1 * k, 1.0, 0.1 - 0.02 * k, 1.3] for k in range(8)]  # 8 tries
+    assert held_planner._hold((0.8, 100.7))[0] == pytest.approx(math.exp(0.805))
+
+
+@pytest.mark.parametrize("passed", [[0.8, 100.0, 1.0, 0.01, 1.7],  # too fast to drop
+                                    [0.8, 100.0, 1.0, 1.2, 1.0],  # too far off
+                                    [0.8, 100.0, -0.5, 0.01, 0.1]])  # short of the hole
+def test_passes_that_could_not_drop_are_not_held(held_planner, passed):
+    held_planner.passes = [passed]
+    assert held_planner._hold((0.8, 100.0)) is None

@@ -148,13 +148,15 @@ def test_generalize_measures_held_out_greens_by_putt_length(tmp_path):
     assert again == table  # resumed: nothing redone, same numbers
 
 
-@pytest.mark.parametrize("seed", [21, 145])
+@pytest.mark.parametrize("seed", [21, 145, 198])
 def test_tuned_planner_holes_crested_hills_that_the_per_part_correction_circles(seed):
     """Seed 21's green: a 0.2 m hill where a swing of 2.05 rad/s stops 1.6 m short and 2.10 crests
     and runs past; the bracketed per-part correction took 131 putts (docs/RESULTS.md), tuned's
     planner 4. Seed 145's: a 0.25 m hill; the balls that cleared its crest passed the hole at
     1.25-1.5 m/s, beyond the planner's slow window, and only its fast target (FAST_SPEED_MPS) plans
-    such a pass (5 putts; 408 without it, 180 for the per-part correction)."""
+    such a pass (5 putts; 408 without it, 180 for the per-part correction). Seed 198's: a 0.27 m
+    hill whose ridge moves the pass by 0.35 m for 0.13 % of swing; only holding the swing of a close
+    pass and re-aiming (roll_planner's `_hold`) holes it in a few putts (39 without)."""
     green = random_green_for(seed)
     env = make_env(green, load_preset("tuned"), max_putts=15)
     agent = make_agent(load_preset("tuned"), env.simulator, seed)
