@@ -13,9 +13,9 @@ still takes a ball at FAST_SPEED_MPS within FAST_SIDE_M of its centre (RESULTS.m
 off centre). When that fails too, it says nothing and the agent falls back to its per-part
 correction.
 
-Before any of that, a putt that passed the hole slowly enough to drop and close by is held
-(`_hold`): the next putt keeps its swing and only re-aims, on the line through the passes seen
-at that swing. On a hill's ridge the pass moves by decimetres for a change of swing far below
+Before any of that, a putt that passed the hole faster than the window but slowly enough to
+drop, and close by, is held (`_hold`): the next putt keeps its swing and only re-aims, on the
+line through the passes seen at that swing. On a hill's ridge the pass moves by decimetres for a change of swing far below
 the model's error, and with the bias correction's swing changes the planner circled there
 (RESULTS.md, `tuned`).
 """
@@ -215,10 +215,10 @@ class RollPlanner:
         return math.exp(best[0]), best[1]
 
     def _holds(self, passed) -> bool:
-        """A pass [log swing, yaw, strength, side, speed] that reached the hole slowly enough to drop
-        there, centred, and went by within HOLD_SIDE_M of it."""
+        """A pass [log swing, yaw, strength, side, speed] faster than the strength window (a slower
+        one is the planner's) but slow enough to drop, centred, that went by within HOLD_SIDE_M."""
         _, _, strength, side, speed = passed
-        return strength >= STRENGTH_WINDOW_M[0] and speed <= HOLD_SPEED_MPS and abs(side) <= HOLD_SIDE_M
+        return strength > STRENGTH_WINDOW_M[1] and speed <= HOLD_SPEED_MPS and abs(side) <= HOLD_SIDE_M
 
     def _hold(self, origin):
         """After a putt that `_holds`: the same swing, re-aimed so that the line side = a + b yaw

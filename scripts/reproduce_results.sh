@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every experiment behind docs/RESULTS.md "The integrated agent and the thesis's experiments",
-# with its seeds (seeds 0..runs-1). Each command resumes where it stopped when run again; the
+# with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped when run again; the
 # results go to runs/NAME/. On the shared 2-core machine they took about 2 hours in all.
 # Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
@@ -13,5 +13,6 @@ run table6 --runs 500 --episodes 1 --out runs/table6
 run one_by_one --runs 50 --episodes 5 --out runs/one_by_one
 run transfer --runs 20 --episodes 5 --max-putts 300 --out runs/transfer
 run table5 --preset tuned --runs 200 --episodes 1 --out runs/tuned
+run table5 --preset tuned --runs 200 --first-seed 200 --episodes 1 --out runs/tuned_heldout
 run baselines --runs 20 --max-putts 150 --out runs/baselines
 run table4 --runs 6 --episodes 1 --out runs/table4

@@ -150,7 +150,8 @@ def test_a_held_swing_that_falls_short_is_nudged_up(held_planner):
 
 @pytest.mark.parametrize("passed", [[0.8, 100.0, 1.0, 0.01, 1.7],  # too fast to drop
                                     [0.8, 100.0, 1.0, 1.2, 1.0],  # too far off
-                                    [0.8, 100.0, -0.5, 0.01, 0.1]])  # short of the hole
+                                    [0.8, 100.0, -0.5, 0.01, 0.1],  # short of the hole
+                                    [0.8, 100.0, 0.3, 0.01, 0.9]])  # in the window: the planner's
 def test_passes_that_could_not_drop_are_not_held(held_planner, passed):
     held_planner.passes = [passed]
     assert held_planner._hold((0.8, 100.0)) is None
