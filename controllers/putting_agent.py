@@ -53,6 +53,8 @@ PART_VARIABLES = {"strength": (DISTANCE_DM, GRASS, INCLINATION), "direction": (D
 MIN_ROLL_FRACTION = 0.05
 TURNED_BACK_M = 0.05  # a ball whose furthest reach is this far beyond where it ended had turned back
 STATE_VERSION = 1
+GRASS_STIMP_FT = (13.0, 7.0)  # s2 = 0 and 1 (putter.observations' FAST_ and SLOW_STIMP_FT)
+CORRIDOR_HALF_WIDTH_M = 1.0  # s5 = +1 (putter.observations.observe's corridor_half_width_m)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -270,7 +272,20 @@ class PuttingAgent:
     def act(self, states, *, explore: bool = True) -> dict[str, PartDecision]:
         """Each part's decision and motor command for observed states s1..s5."""
         states = np.asarray(states, dtype=float)
-        return {name: part.act(states, self.rng, explore=explore) for name, part in self.parts.items()}
+        decisions = {name: part.act(states, self.rng, explore=explore) for name, part in self.parts.items()}
+        if self.planner is not None:
+            distance_dm, grass, hill_height, direction_deg, hill_location = states
+            bearing = np.radians(direction_deg)
+            first = self.planner.first_putt(
+                states.tolist(), decisions["strength"].command, decisions["direction"].command, start_xy=(0.0, 0.0),
+                hole_xy=(distance_dm / 10.0 * np.cos(bearing), distance_dm / 10.0 * np.sin(bearing)),
+                stimp_ft=GRASS_STIMP_FT[0] + grass * (GRASS_STIMP_FT[1] - GRASS_STIMP_FT[0]),
+                hill_height_m=hill_height, hill_right_m=hill_location * CORRIDOR_HALF_WIDTH_M)
+            for name, command in zip(("strength", "direction"), first or ()):
+                part = self.parts[name]
+                part.last_decision = dataclasses.replace(part.last_decision, command=float(command))
+                decisions[name] = part.last_decision
+        return decisions
 
     def learn(self, states, *, rewards: dict[str, float], stop_reason: str, putt_length_m: float,
               rolled_along_m: float, miss_bearing_deg: float, furthest_along_m: float | None = None,

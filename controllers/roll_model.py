@@ -197,6 +197,21 @@ class SlopeField:
             self.solve()
 
 
+class HillPrior:
+    """A guessed green before any path on it: one round hill, H = 5/7 g h exp(-|p - c|² / 2σ²)
+    (a rolling ball's slope term, as in SlopeField), and the stimp's rolling resistance."""
+
+    def __init__(self, lower_m, upper_m, *, height_m: float, centre_m, sigma_m: float, decel_mps2: float):
+        self.lower, self.upper = np.asarray(lower_m, float), np.asarray(upper_m, float)
+        self.height, self.centre, self.sigma = 5.0 / 7.0 * 9.81 * height_m, np.asarray(centre_m, float), sigma_m
+        self.decel_mps2 = decel_mps2
+
+    def gradient(self, points) -> np.ndarray:
+        offset = np.asarray(points, float) - self.centre
+        value = self.height * np.exp(-0.5 * np.einsum("ij,ij->i", offset, offset) / self.sigma**2)
+        return -offset / self.sigma**2 * value[:, None]
+
+
 @dataclasses.dataclass(frozen=True)
 class Launch:
     """Where the ball's skid ended on one putt, relative to the start and to the commands."""

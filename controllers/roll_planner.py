@@ -18,6 +18,10 @@ drop, and close by, is held (`_hold`): the next putt keeps its swing and only re
 line through the passes seen at that swing. On a hill's ridge the pass moves by decimetres for a change of swing far below
 the model's error, and with the bias correction's swing changes the planner circled there
 (RESULTS.md, `tuned`).
+
+The launch map (how the strike sends the ball off) belongs to the putter, not the green, so it
+carries over from green to green; on a new green `first_putt` plans the first putt with it on a
+guess of the green made from the observed states alone (roll_model.HillPrior).
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ import math
 
 import numpy as np
 
-from controllers.roll_model import Launch, LaunchMap, SlopeField, bearing_deg, modelled_approach, path_approach, \
+from controllers.roll_model import HillPrior, Launch, LaunchMap, SlopeField, bearing_deg, modelled_approach, path_approach, \
     path_kinematics, path_pass, stimp_decel_mps2, wrap_deg
 
 STRENGTH_WINDOW_M = (-0.3, 0.6)  # the strength reading within this of the goal is fine (the ball drops up to ~1 m/s)
@@ -43,6 +47,7 @@ HOLD_SIDE_M = 1.0  # ... and this close to it: the next putt keeps its swing and
 HOLD_TRIES = 8  # held putts at one swing before the swing is nudged up by HOLD_BUMP (a ridge can split its balls)
 HOLD_BUMP = 0.005  # of log swing: also after a held swing re-aimed fell short of the hole (a crest's edge)
 HOLD_STEP_DEG = 2.0  # the most a held putt re-aims
+PRIOR_SIGMA_M = 1.05  # the guessed hill's spread: the middle of the random greens' 0.6-1.5 m
 HOLD_SPREAD_DEG = 0.05  # passes spread over this much yaw measure the side's slope; closer ones take the model's
 
 
@@ -91,7 +96,6 @@ class RollPlanner:
         self.field = SlopeField(np.minimum(start, hole) - c.margin_m, np.maximum(start, hole) + c.margin_m,
                                 spacing_m=c.spacing_m, ridge=c.ridge, smoothing=c.smoothing, decel_prior_mps2=stimp_decel_mps2(stimp_ft),
                                 decel_prior_weight=c.decel_prior_weight)
-        self.launches = LaunchMap()
         self.passes = []
 
     def observe(self, situation: list, swing_radps: float, yaw_deg: float, putt: PuttPath) -> None:
@@ -213,6 +217,28 @@ class RollPlanner:
         if cost > c.accept_cost or (abs(best[0] - origin[0]) < 1e-6 and abs(best[1] - origin[1]) < 1e-4):
             return None
         return math.exp(best[0]), best[1]
+
+    def first_putt(self, situation: list, swing_radps: float, yaw_deg: float, *, start_xy, hole_xy, stimp_ft: float,
+                   hill_height_m: float, hill_right_m: float) -> tuple[float, float] | None:
+        """The first putt on a green with no path yet, planned with the launches of earlier greens
+        on a guess of it (HillPrior): a hill of the observed height, halfway along the line and
+        `hill_right_m` to its right. None on a green already putted on, or before any launch."""
+        if situation == self.situation or not self.launches.launches:
+            return None
+        start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)
+        line = hole - start
+        right = np.array([line[1], -line[0]]) / np.hypot(*line)
+        margin = self.config.margin_m
+        prior = HillPrior(np.minimum(start, hole) - margin, np.maximum(start, hole) + margin, height_m=hill_height_m,
+                          centre_m=start + 0.5 * line + hill_right_m * right, sigma_m=PRIOR_SIGMA_M,
+                          decel_mps2=stimp_decel_mps2(stimp_ft))
+        kept = self.frame, self.field
+        self.frame, self.field = (start.tolist(), hole.tolist(), float(stimp_ft)), prior
+        try:
+            best, cost = self._refined_search((math.log(swing_radps), yaw_deg), Target(np.zeros(2)))
+        finally:
+            self.frame, self.field = kept
+        return None if cost > self.config.accept_cost else (math.exp(best[0]), best[1])
 
     def _holds(self, passed) -> bool:
         """A pass [log swing, yaw, strength, side, speed] faster than the strength window (a slower

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from controllers.roll_model import (Launch, LaunchMap, SlopeField, angular_velocities, hole_approach,
+from controllers.roll_model import (HillPrior, Launch, LaunchMap, SlopeField, angular_velocities, hole_approach,
                                     modelled_approach, path_kinematics, stimp_decel_mps2)
 
 G_ROLL = 5.0 / 7.0 * 9.81  # a solid ball rolling on a slope accelerates at 5/7 g sin(angle)
@@ -155,3 +155,19 @@ def test_a_held_swing_that_falls_short_is_nudged_up(held_planner):
 def test_passes_that_could_not_drop_are_not_held(held_planner, passed):
     held_planner.passes = [passed]
     assert held_planner._hold((0.8, 100.0)) is None
+
+
+def test_hill_prior_gradient_hand_worked():
+    """One sigma east of a 0.1 m hill's top: dH/dx = -(5/7 g h) e^(-1/2) / sigma, dH/dy = 0."""
+    prior = HillPrior((-3, -3), (3, 3), height_m=0.1, centre_m=(0.0, 0.0), sigma_m=1.0, decel_mps2=0.5)
+    gradient = prior.gradient([[1.0, 0.0], [0.0, 0.0]])
+    assert gradient[0] == pytest.approx([-G_ROLL * 0.1 * math.exp(-0.5), 0.0])
+    assert gradient[1] == pytest.approx([0.0, 0.0])
+
+
+def test_no_first_putt_plan_without_launches_or_on_a_green_already_putted(held_planner):
+    geometry = dict(start_xy=(0.0, 0.0), hole_xy=(0.0, 3.0), stimp_ft=10.0, hill_height_m=0.0, hill_right_m=0.0)
+    assert held_planner.first_putt([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0, **geometry) is None  # no launch yet
+    held_planner.launches.add(Launch(2.0, 90.0, 0.2, 0.0, 1.2, 0.0))
+    held_planner.situation = [30.0, 0.5, 0.0, 90.0, 0.0]
+    assert held_planner.first_putt([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0, **geometry) is None  # putted on

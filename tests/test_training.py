@@ -162,3 +162,17 @@ def test_tuned_planner_holes_crested_hills_that_the_per_part_correction_circles(
     agent = make_agent(load_preset("tuned"), env.simulator, seed)
     result = run_training(env, agent, episodes=1)
     assert result.holed_per_episode[0] and result.first_episode_putts <= 8
+
+
+def test_tuned_plans_its_first_putt_on_a_new_green_with_the_launches_of_the_last():
+    """The launch map learned on one flat green carries over: on another (longer, another bearing
+    and grass speed) tuned's first putt is planned on the guess made from the observed states
+    (here: flat, stimp 8 from s2) and holes; the ANFIS alone, trained on one putt length, does not."""
+    preset = load_preset("tuned")
+    first = flat_green(start_m=(2.5, 1.0), hole_m=(2.5, 3.0), stimp_ft=10.0)
+    second = flat_green(start_m=(1.5, 1.0), hole_m=(3.0, 4.0), stimp_ft=8.0, name="test_flat_2")
+    env = make_env(first, preset, max_putts=15)
+    agent = make_agent(preset, env.simulator, 0)
+    assert run_training(env, agent, episodes=1).holed_per_episode[0]
+    result = run_training(make_env(second, preset, max_putts=15), agent, episodes=1)
+    assert result.first_episode_putts == 1
