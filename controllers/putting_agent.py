@@ -20,7 +20,8 @@ optionally kept inside the bracket of the newest short and long commands ("brack
 The miss is read where the ball stopped or from its path (preset `miss_from`, see part_misses).
 With a `[planner]` in the preset (beyond the thesis, controllers.roll_planner), the desired
 (swing, yaw) of both parts is planned on a slope model fitted from the ball paths seen so far,
-and the per-part correction is the fallback when the planner has nothing good.
+and the per-part correction is the fallback when the planner has nothing good; on a new green
+it plans the first putt's commands too (RollPlanner.first_putt).
 The ANFIS works in normalised units: its input is the decision scaled from the preset's
 input_range to [0, 1] (plus any `context` states, each scaled from its range), its output the
 command scaled from the actuator range to [0, 1], so that its GD rates do not depend on units.
@@ -270,7 +271,9 @@ class PuttingAgent:
             aim_past_hole_m=preset.strength.aim_past_hole_m)
 
     def act(self, states, *, explore: bool = True) -> dict[str, PartDecision]:
-        """Each part's decision and motor command for observed states s1..s5."""
+        """Each part's decision and motor command for observed states s1..s5. With a planner, the
+        first putt on a green not yet putted on takes the planner's `first_putt` commands instead
+        (planned on a hill guessed from s1..s5), when it has one."""
         states = np.asarray(states, dtype=float)
         decisions = {name: part.act(states, self.rng, explore=explore) for name, part in self.parts.items()}
         if self.planner is not None:

@@ -15,9 +15,9 @@ correction.
 
 Before any of that, a putt that passed the hole faster than the window but slowly enough to
 drop, and close by, is held (`_hold`): the next putt keeps its swing and only re-aims, on the
-line through the passes seen at that swing. On a hill's ridge the pass moves by decimetres for a change of swing far below
-the model's error, and with the bias correction's swing changes the planner circled there
-(RESULTS.md, `tuned`).
+line through the passes seen at that swing. On a hill's ridge the pass moves by decimetres for
+a change of swing far below the model's error, and with the bias correction's swing changes the
+planner circled there (RESULTS.md, `tuned`).
 
 The launch map (how the strike sends the ball off) belongs to the putter, not the green, so it
 carries over from green to green; on a new green `first_putt` plans the first putt with it on a
@@ -47,8 +47,8 @@ HOLD_SIDE_M = 1.0  # ... and this close to it: the next putt keeps its swing and
 HOLD_TRIES = 8  # held putts at one swing before the swing is nudged up by HOLD_BUMP (a ridge can split its balls)
 HOLD_BUMP = 0.005  # of log swing: also after a held swing re-aimed fell short of the hole (a crest's edge)
 HOLD_STEP_DEG = 2.0  # the most a held putt re-aims
-PRIOR_SIGMA_M = 1.05  # the guessed hill's spread: the middle of the random greens' 0.6-1.5 m
 HOLD_SPREAD_DEG = 0.05  # passes spread over this much yaw measure the side's slope; closer ones take the model's
+PRIOR_SIGMA_M = 1.05  # the first putt's guessed hill: its spread, the middle of the random greens' 0.6-1.5 m
 
 
 @dataclasses.dataclass(frozen=True)
