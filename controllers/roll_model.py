@@ -297,13 +297,6 @@ def path_pass(times_s, path_xy, hole_xy) -> tuple[np.ndarray, np.ndarray]:
     return path[i], (path[hi] - path[lo]) / max(times[hi] - times[lo], 1e-9)
 
 
-def path_approach(times_s, path_xy, **reading) -> tuple[float, float]:
-    """hole_approach of an observed path."""
-    nearest, velocity = path_pass(times_s, path_xy, reading["hole_xy"])
-    strength, side = hole_approach(nearest[None, :], velocity[None, :], **reading)
-    return float(strength[0]), float(side[0])
-
-
 def modelled_approach(field: SlopeField, positions, velocities, *, start_xy, hole_xy, aim_past_hole_m: float,
                       step_s: float, max_time_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Roll balls from (positions, velocities) on the fitted field, all at once (semi-implicit

@@ -31,8 +31,8 @@ import math
 
 import numpy as np
 
-from controllers.roll_model import HillPrior, Launch, LaunchMap, SlopeField, bearing_deg, modelled_approach, path_approach, \
-    path_kinematics, path_pass, stimp_decel_mps2, wrap_deg
+from controllers.roll_model import HillPrior, Launch, LaunchMap, SlopeField, bearing_deg, hole_approach, \
+    modelled_approach, path_kinematics, path_pass, stimp_decel_mps2, wrap_deg
 
 STRENGTH_WINDOW_M = (-0.3, 0.6)  # the strength reading within this of the goal is fine (the ball drops up to ~1 m/s)
 TOLERANCES_M = (0.05, 0.03)  # of the strength beyond that window, and of the side
@@ -195,17 +195,18 @@ class RollPlanner:
         c = self.config
         start, hole, _ = self.frame
         origin = (math.log(swing_radps), yaw_deg)
-        observed = path_approach(putt.times_s, putt.xy_m, start_xy=start, hole_xy=hole,
-                                 decel_mps2=self.field.decel_mps2, aim_past_hole_m=self.aim_past_hole_m)
-        speed = float(np.hypot(*path_pass(putt.times_s, putt.xy_m, hole)[1]))
-        self.passes.append([origin[0], yaw_deg, observed[0], observed[1], speed])
+        nearest, velocity = path_pass(putt.times_s, putt.xy_m, hole)
+        strength, side = hole_approach(nearest[None, :], velocity[None, :], start_xy=start, hole_xy=hole,
+                                       decel_mps2=self.field.decel_mps2, aim_past_hole_m=self.aim_past_hole_m)
+        observed = np.array([strength[0], side[0]])
+        self.passes.append([origin[0], yaw_deg, float(strength[0]), float(side[0]), float(np.hypot(*velocity))])
         held = self._hold(origin)
         if held is not None:
             return held
         goal = np.zeros(2)
         if c.bias_correction:
             modelled = np.array([float(m[0]) for m in self._misses(np.array([origin[0]]), np.array([origin[1]]))])
-            goal = modelled - np.array(observed)
+            goal = modelled - observed
             if np.any(np.abs(goal) > BIAS_LIMITS_M):
                 return None
         best, cost = self._refined_search(origin, Target(goal))

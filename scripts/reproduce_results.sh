@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every experiment behind docs/RESULTS.md "The integrated agent and the thesis's experiments",
-# with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped when run again; the
-# results go to runs/NAME/. On the shared 2-core machine they took about 2 hours in all.
+# with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped
+# when run again; the results go to runs/NAME/. On the shared 2-core machine they took about 2
+# hours in all.
 # Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
 workers="${1:-2}"
