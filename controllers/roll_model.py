@@ -206,6 +206,20 @@ class HillPrior:
         self.height, self.centre, self.sigma = 5.0 / 7.0 * 9.81 * height_m, np.asarray(centre_m, float), sigma_m
         self.decel_mps2 = decel_mps2
 
+    @classmethod
+    def from_rise(cls, lower_m, upper_m, *, start_m, hole_m, rise_m: float, centre_m, sigma_m: float,
+                  decel_mps2: float, max_height_m: float = 1.0) -> "HillPrior":
+        """The hill at `centre_m` whose rise above the straight start -> hole baseline at its top is
+        `rise_m` (how s3 is measured): h (1 - e) = rise, e the mean of exp(-|p - c|² / 2σ²) at the
+        start and hole (both stand on the hill's flank), capped at `max_height_m`. On a short putt
+        on a wide hill the rise is a small part of the height, and the flank's slope, which turns
+        the ball, is about the same for any σ."""
+        centre = np.asarray(centre_m, float)
+        ends = np.array([start_m, hole_m], float) - centre
+        flank = float(np.exp(-0.5 * np.einsum("ij,ij->i", ends, ends) / sigma_m**2).mean())
+        height = min(rise_m / (1.0 - flank), max_height_m) if flank < 1.0 else max_height_m
+        return cls(lower_m, upper_m, height_m=height, centre_m=centre, sigma_m=sigma_m, decel_mps2=decel_mps2)
+
     def gradient(self, points) -> np.ndarray:
         offset = np.asarray(points, float) - self.centre
         value = self.height * np.exp(-0.5 * np.einsum("ij,ij->i", offset, offset) / self.sigma**2)

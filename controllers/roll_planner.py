@@ -230,9 +230,10 @@ class RollPlanner:
         line = hole - start
         right = np.array([line[1], -line[0]]) / np.hypot(*line)
         margin = self.config.margin_m
-        prior = HillPrior(np.minimum(start, hole) - margin, np.maximum(start, hole) + margin, height_m=hill_height_m,
-                          centre_m=start + 0.5 * line + hill_right_m * right, sigma_m=PRIOR_SIGMA_M,
-                          decel_mps2=stimp_decel_mps2(stimp_ft))
+        prior = HillPrior.from_rise(np.minimum(start, hole) - margin, np.maximum(start, hole) + margin,
+                                    start_m=start, hole_m=hole, rise_m=hill_height_m,
+                                    centre_m=start + 0.5 * line + hill_right_m * right, sigma_m=PRIOR_SIGMA_M,
+                                    decel_mps2=stimp_decel_mps2(stimp_ft))
         kept = self.frame, self.field
         self.frame, self.field = (start.tolist(), hole.tolist(), float(stimp_ft)), prior
         try:

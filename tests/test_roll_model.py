@@ -165,6 +165,39 @@ def test_hill_prior_gradient_hand_worked():
     assert gradient[1] == pytest.approx([0.0, 0.0])
 
 
+def test_hill_prior_from_rise_hand_worked():
+    """Start and hole one sigma either side of the top: each stands at h e^(-1/2), so a rise of
+    0.1 m above their baseline is a hill of 0.1 / (1 - e^(-1/2)) m; the cap stops a flat end-to-end."""
+    geometry = dict(start_m=(-1.0, 0.0), hole_m=(1.0, 0.0), centre_m=(0.0, 0.0), sigma_m=1.0, decel_mps2=0.5)
+    prior = HillPrior.from_rise((-3, -3), (3, 3), rise_m=0.1, **geometry)
+    assert prior.height == pytest.approx(G_ROLL * 0.1 / (1.0 - math.exp(-0.5)))
+    capped = HillPrior.from_rise((-3, -3), (3, 3), rise_m=0.5, max_height_m=1.0, **geometry)
+    assert capped.height == pytest.approx(G_ROLL * 1.0)
+
+
+def test_hill_prior_from_rise_recovers_the_hill_that_observe_measured():
+    """A short putt across the flank of a wide round hill: s3 (the rise above the start-hole
+    baseline) is a fifth of the hill's height, and the prior built from s3 and s5 gets the height
+    back within 10 %, where taking s3 as the height would be 5x too low."""
+    from putter.green_maker import hill_heights
+    from putter.greens import Green
+    from putter.observations import observe
+
+    height_m, sigma_m, start, hole = 0.2, 1.05, np.array([2.5, 2.0]), np.array([2.5, 3.2])
+    centre = np.array([2.9, 2.6])  # 0.4 m right of the line's middle
+    x_m, y_m = np.linspace(0.0, 5.0, 501), np.linspace(0.0, 7.0, 701)
+    heights = hill_heights(x_m[None, :], y_m[:, None], height_m=height_m, centre_m=centre,
+                           covariance_m2=np.eye(2) * sigma_m**2)
+    green = Green(name="flank", heights_m=heights, size_m=(5.0, 7.0), start_m=tuple(start), hole_m=tuple(hole),
+                  stimp_ft=10.0)
+    _, _, rise_m, _, right = observe(green)
+    assert rise_m < 0.25 * height_m and right == pytest.approx(0.4, abs=0.05)
+    prior = HillPrior.from_rise(start - 2, hole + 2, start_m=start, hole_m=hole, rise_m=rise_m,
+                                centre_m=(start + hole) / 2 + np.array([right, 0.0]), sigma_m=sigma_m,
+                                decel_mps2=0.5)
+    assert prior.height / G_ROLL == pytest.approx(height_m, rel=0.1)
+
+
 def test_no_first_putt_plan_without_launches_or_on_a_green_already_putted(held_planner):
     geometry = dict(start_xy=(0.0, 0.0), hole_xy=(0.0, 3.0), stimp_ft=10.0, hill_height_m=0.0, hill_right_m=0.0)
     assert held_planner.first_putt([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0, **geometry) is None  # no launch yet
