@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 from scipy.ndimage import map_coordinates
 
+from putter.contact_plane import TangentPlane
 from putter.rules import BALL_RADIUS_M, CUP_DEPTH_M, CUP_RADIUS_M
 
 MODELS_DIR = Path(__file__).resolve().parents[1] / "models"
@@ -26,6 +27,7 @@ STIMP_CALIBRATION = MODELS_DIR / "stimp_calibration.toml"
 SWING_PIVOT_HEIGHT_M = 0.8
 BACKSWING_RAD = 0.15
 HFIELD_BASE_M = 0.1
+ROLL_CONTACTS = ("hfield", "tangent_plane")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -46,19 +48,31 @@ class SceneSettings:
     # dropped vertex to the first kept one slope over one cell, so carving a little inside
     # the real 54 mm radius gives the measured real capture speed (docs/RESULTS.md).
     cup_carve_radius_m: float = 0.050
+    # What the ball rolls on after the strike: "hfield" (the heightfields all the way), or
+    # "tangent_plane" (putter/contact_plane.py: a plane kept tangent to the smooth green under the
+    # ball, stepped with `plane_integrator` at `plane_timestep_s`, and the heightfields again
+    # within `cup_zone_radius_m` of the hole, so the cup is the carved one).
+    roll_contact: str = "tangent_plane"
+    plane_integrator: str = "implicitfast"
+    plane_timestep_s: float = 0.002
+    cup_zone_radius_m: float = 0.1
+
+    def __post_init__(self):
+        if self.roll_contact not in ROLL_CONTACTS:
+            raise ValueError(f"roll_contact: {self.roll_contact!r} is not one of {', '.join(ROLL_CONTACTS)}")
 
 
-@lru_cache(maxsize=1)
-def _stimp_table() -> tuple[np.ndarray, np.ndarray]:
+@lru_cache(maxsize=None)
+def _stimp_table(roll_contact: str) -> tuple[np.ndarray, np.ndarray]:
     with open(STIMP_CALIBRATION, "rb") as f:
-        table = tomllib.load(f)
+        table = tomllib.load(f)[roll_contact]
     return np.asarray(table["stimp_ft"], float), np.asarray(table["rolling_friction"], float)
 
 
-def rolling_friction_for_stimp(stimp_ft: float) -> float:
-    """Rolling friction giving `stimp_ft` on flat ground: log-log interpolation of the
-    calibration table (scripts/calibrate_stimp.py); theory says mu_r = 7 r v^2 / (10 g d)."""
-    stimp, mu = _stimp_table()
+def rolling_friction_for_stimp(stimp_ft: float, roll_contact: str = SceneSettings.roll_contact) -> float:
+    """Rolling friction giving `stimp_ft` on flat ground with `roll_contact`: log-log interpolation
+    of its calibration table (scripts/calibrate_stimp.py); theory says mu_r = 7 r v^2 / (10 g d)."""
+    stimp, mu = _stimp_table(roll_contact)
     slope = np.diff(np.log(mu)) / np.diff(np.log(stimp))
     i = int(np.clip(np.searchsorted(stimp, stimp_ft) - 1, 0, len(stimp) - 2))
     return float(mu[i] * (stimp_ft / stimp[i]) ** slope[i])
@@ -119,6 +133,24 @@ class Scene:
     timestep_s: float
     strike_timestep_s: float
     roll_integrator: int
+    surface_geoms: tuple[int, ...]  # the heightfield geoms
+    plane: TangentPlane | None = None  # with roll_contact "tangent_plane": the plane's placement ...
+    plane_geom: int | None = None  # ... its geom ...
+    plane_mocap: int | None = None  # ... and its mocap index
+    plane_integrator: int | None = None
+    plane_timestep_s: float | None = None
+    cup_zone_radius_m: float | None = None
+
+    def set_rolling_friction(self, model: mujoco.MjModel, rolling_friction: float) -> None:
+        """The third friction component of the ball and of everything it rolls on."""
+        surfaces = [*self.surface_geoms, *([] if self.plane_geom is None else [self.plane_geom])]
+        model.geom_friction[[self.ball_geom, *surfaces], 2] = rolling_friction
+
+    def use_plane(self, model: mujoco.MjModel, on: bool) -> None:
+        """Let the ball touch the tangent plane (on) or the heightfields (off)."""
+        model.geom_contype[self.plane_geom] = model.geom_conaffinity[self.plane_geom] = int(on)
+        for geom in self.surface_geoms:
+            model.geom_contype[geom] = model.geom_conaffinity[geom] = int(not on)
 
     def ball_rest_height(self, xy) -> float:
         return float(self.green.height_at(np.asarray(xy, float))) + BALL_RADIUS_M
@@ -139,6 +171,7 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
     """Compile the putting scene for `green` (a putter.greens.Green)."""
     x_m, y_m = hole_aligned_axes(green, settings.cell_m)
     heights = resample_heights(green, x_m, y_m)
+    plane = TangentPlane(heights, x_m, y_m) if settings.roll_contact == "tangent_plane" else None
     rim_m = carve_cup(heights, x_m, y_m, green.hole_m,
                       radius_m=settings.cup_carve_radius_m, depth_m=settings.cup_depth_m)
     low_m, high_m = float(heights.min()), float(heights.max())
@@ -155,7 +188,7 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
     if settings.crossed_hfield:
         _add_crossed_twin(spec, green_geom, normalised)
 
-    mu_roll = rolling_friction_for_stimp(green.stimp_ft)
+    mu_roll = rolling_friction_for_stimp(green.stimp_ft, settings.roll_contact)
     for name in ("ball", *(g.name for g in spec.geoms if g.type == mujoco.mjtGeom.mjGEOM_HFIELD)):
         friction = spec.geom(name).friction
         spec.geom(name).friction = [friction[0], friction[1], mu_roll]
@@ -164,12 +197,17 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
     ball_start = np.array([green.start_m[0], green.start_m[1], start_z])
     arm_base = ball_start + np.array([0.0, 0.0, SWING_PIVOT_HEIGHT_M])
     spec.body("yaw_base").pos = arm_base.tolist()
+    if plane is not None:
+        body = spec.worldbody.add_body(name="contact_plane", mocap=True, pos=(ball_start - [0, 0, BALL_RADIUS_M]).tolist())
+        # compiled touchable, so that its body passes the broad phase; Scene.use_plane switches it
+        body.add_geom(name="contact_plane", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], group=3,
+                      condim=green_geom.condim, solref=green_geom.solref, friction=spec.geom("green").friction)
 
     model = spec.compile()
 
     ball_joint = model.joint("ball")
     qpos0, qvel0 = ball_joint.qposadr[0], ball_joint.dofadr[0]
-    return Scene(
+    scene = Scene(
         model=model,
         green=green,
         rim_height_m=rim_m,
@@ -190,5 +228,18 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
         stroke_integrator=int(model.opt.integrator),
         timestep_s=float(model.opt.timestep),
         strike_timestep_s=settings.strike_timestep_s,
-        roll_integrator=int(getattr(mujoco.mjtIntegrator, f"mjINT_{settings.roll_integrator.upper()}")),
+        roll_integrator=_integrator(settings.roll_integrator),
+        surface_geoms=tuple(int(g) for g in np.flatnonzero(model.geom_type == mujoco.mjtGeom.mjGEOM_HFIELD)),
+        **({} if plane is None else dict(
+            plane=plane, plane_geom=model.geom("contact_plane").id,
+            plane_mocap=int(model.body("contact_plane").mocapid[0]),
+            plane_integrator=_integrator(settings.plane_integrator), plane_timestep_s=settings.plane_timestep_s,
+            cup_zone_radius_m=settings.cup_zone_radius_m)),
     )
+    if plane is not None:
+        scene.use_plane(model, False)
+    return scene
+
+
+def _integrator(name: str) -> int:
+    return int(getattr(mujoco.mjtIntegrator, f"mjINT_{name.upper()}"))

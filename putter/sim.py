@@ -60,7 +60,7 @@ class PuttResult:
     ball_quats_wxyz: np.ndarray  # (N, 4)
     arm_positions_m: np.ndarray  # (N, 2, 3): yaw base and arm bodies
     arm_quats_wxyz: np.ndarray  # (N, 2, 4)
-    step_counts: dict  # mj_step calls per phase: stroke (1 ms), strike (strike timestep), roll
+    step_counts: dict  # mj_step calls per phase: stroke (1 ms), strike (strike timestep), roll, plane (roll on it)
 
     @property
     def holed(self) -> bool:
@@ -182,6 +182,9 @@ class PuttSimulator:
         d.qpos[s.swing_qpos] = -BACKSWING_RAD
         d.ctrl[s.direction_actuator] = yaw_rad
         d.ctrl[s.swing_actuator] = swing_radps
+        if s.plane is not None:
+            s.use_plane(m, False)  # the stroke and the strike stand on the heightfields
+        self._on_plane = False
         mujoco.mj_forward(m, d)
 
     def _head_touches_ball(self) -> bool:
@@ -272,17 +275,19 @@ class PuttSimulator:
         m, d, s = self.model, self.data, self.scene
         launch = d.qvel[s.ball_qvel][:2].copy() if launch is None else np.asarray(launch, float)
         m.opt.integrator = s.roll_integrator
-        rest_samples = int(round(self.rest_duration_s / (SAMPLE_STEPS * m.opt.timestep)))
+        rest_samples = int(round(self.rest_duration_s / (SAMPLE_STEPS * s.timestep_s)))
         still = 0
         while True:
-            mujoco.mj_step(m, d, SAMPLE_STEPS)
-            samples.steps["roll"] += SAMPLE_STEPS
+            self._advance(samples)
             self._check_health()
             samples.take()
             pos = d.qpos[s.ball_qpos][:3]
             if pos[2] < s.floor_height_m:
                 raise SimulationError(f"the ball fell through the green at t={d.time:.3f} s "
                                       f"(z = {pos[2]:.3f} m, below the cup floor)")
+            if self._on_plane and pos[2] < d.mocap_pos[s.plane_mocap][2]:
+                raise SimulationError(f"the ball sank through the tangent plane at t={d.time:.3f} s "
+                                      f"(its centre {d.mocap_pos[s.plane_mocap][2] - pos[2]:.3f} m below the green)")
             if self._in_cup(pos):
                 reason = StopReason.HOLED
                 break
@@ -310,6 +315,30 @@ class PuttSimulator:
             miss_distance_m=miss_d, miss_bearing_deg=miss_b, path_miss_distance_m=path_d,
             path_miss_bearing_deg=path_b, sim_time_s=float(d.time), **arrays,
         )
+
+    def _advance(self, samples: "_Samples") -> None:
+        """Roll on for one sample (SAMPLE_STEPS steps of the scene's timestep): on the heightfields,
+        or, with a tangent plane, on the plane while the ball is beyond the cup zone (placed before
+        each of its steps) and on the heightfields within it."""
+        m, d, s = self.model, self.data, self.scene
+        if s.plane is not None:
+            x, y = d.qpos[s.ball_qpos][:2]
+            on_plane = math.hypot(x - self._hole[0], y - self._hole[1]) >= s.cup_zone_radius_m
+            if on_plane != self._on_plane:
+                s.use_plane(m, on_plane)
+                m.opt.integrator = s.plane_integrator if on_plane else s.roll_integrator
+                m.opt.timestep = s.plane_timestep_s if on_plane else s.timestep_s
+                self._on_plane = on_plane
+            if on_plane:
+                steps = int(round(SAMPLE_STEPS * s.timestep_s / s.plane_timestep_s))
+                qpos, mocap_pos, mocap_quat = d.qpos[s.ball_qpos], d.mocap_pos[s.plane_mocap], d.mocap_quat[s.plane_mocap]
+                for _ in range(steps):
+                    s.plane.place(mocap_pos, mocap_quat, qpos[0], qpos[1])
+                    mujoco.mj_step(m, d)
+                samples.steps["plane"] += steps
+                return
+        mujoco.mj_step(m, d, SAMPLE_STEPS)
+        samples.steps["roll"] += SAMPLE_STEPS
 
     def _in_cup(self, pos) -> bool:
         """Dropped: inside the cup's radius and the ball's centre a diameter below the rim."""
@@ -340,7 +369,7 @@ class _Samples:
     def __init__(self, sim: PuttSimulator):
         self._data, self._ball, self._arm = sim.data, sim.scene.ball_qpos, sim._arm_bodies
         self._rows: list[tuple] = []
-        self.steps = {"stroke": 0, "strike": 0, "roll": 0}  # mj_step calls per phase
+        self.steps = {"stroke": 0, "strike": 0, "roll": 0, "plane": 0}  # mj_step calls per phase
         self.take()
 
     def take(self) -> None:

@@ -46,8 +46,8 @@ class _RollSettings(PuttSimulator):
     time constant optionally changed. No result cache: every putt is simulated."""
 
     def __init__(self, green, *, integrator="RK4", roll_timestep_s=0.001, crossed=True, time_constant_s=None):
-        super().__init__(green, settings=SceneSettings(roll_integrator=integrator, crossed_hfield=crossed),
-                         result_cache_size=0)
+        super().__init__(green, settings=SceneSettings(roll_integrator=integrator, crossed_hfield=crossed,
+                                                       roll_contact="hfield"), result_cache_size=0)
         self.roll_timestep_s = roll_timestep_s
         if time_constant_s is not None:
             surfaces = np.flatnonzero(self.model.geom_type == mujoco.mjtGeom.mjGEOM_HFIELD)

@@ -5,6 +5,7 @@ import pytest
 
 from putter.greens import load_green, resolve_green
 from putter.rules import BALL_RADIUS_M
+from putter.scene import SceneSettings
 from putter.sim import CommandError, PuttSimulator, SimulationError, StopReason, miss_of, path_miss_of
 from tests.conftest import flat_green
 
@@ -133,8 +134,9 @@ def test_divergence_raises_instead_of_returning_nan():
         sim.putt(1.0, 90.0)
 
 
-def test_ball_falling_through_the_green_raises():
-    sim = PuttSimulator(flat_green())
-    sim.scene.timestep_s = 0.2  # far too coarse: the ball sinks through the surface
-    with pytest.raises(SimulationError):
+@pytest.mark.parametrize("roll_contact", ["hfield", "tangent_plane"])
+def test_ball_falling_through_the_green_raises(roll_contact):
+    sim = PuttSimulator(flat_green(), settings=SceneSettings(roll_contact=roll_contact))
+    sim.scene.timestep_s = sim.scene.plane_timestep_s = 0.2  # far too coarse: the ball sinks through the surface
+    with pytest.raises(SimulationError, match="fell through|sank through"):
         sim.release((2.5, 1.5), (0.0, 1.0))

@@ -1,0 +1,51 @@
+"""The roll's contact surface away from the cup: a plane kept tangent to the green under the ball.
+
+The heightfield is a mesh of flat triangles, and a ball rolling over it is pushed sideways at the
+triangle edges (docs/RESULTS.md, "Straight rolls"); it also costs up to 100 triangle prisms per
+collision. The green it samples is smooth. With `SceneSettings(roll_contact="tangent_plane")`
+the roll away from the cup touches a mocap plane instead, which `TangentPlane.place` moves before
+every step to the height and slope of the green's smooth surface under the ball: the bilinear
+interpolation of the same heights the heightfield holds, and of their central-difference
+gradients. Near the cup the heightfield, with its carved cup, takes over again (putter.sim).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+class TangentPlane:
+    """Heights and slopes on the grid (x_m, y_m) of `heights_m` (rows along y), for `place`."""
+
+    def __init__(self, heights_m: np.ndarray, x_m: np.ndarray, y_m: np.ndarray):
+        self._x0, self._y0 = float(x_m[0]), float(y_m[0])
+        self._cell = (float(x_m[1] - x_m[0]), float(y_m[1] - y_m[0]))
+        self._last = (len(y_m) - 2, len(x_m) - 2)  # the last cell's (row, column)
+        slope_y, slope_x = np.gradient(heights_m, y_m, x_m)
+        # plain lists: indexing them from Python is several times faster than indexing numpy arrays
+        self._grids = [grid.tolist() for grid in (heights_m, slope_x, slope_y)]
+
+    def surface(self, x: float, y: float) -> tuple[float, float, float]:
+        """(height, dh/dx, dh/dy) at (x, y), bilinearly interpolated; clamped to the grid's edge."""
+        col = min(max((x - self._x0) / self._cell[0], 0.0), self._last[1] + 1.0)
+        row = min(max((y - self._y0) / self._cell[1], 0.0), self._last[0] + 1.0)
+        j, i = min(int(col), self._last[1]), min(int(row), self._last[0])
+        fx, fy = col - j, row - i
+        values = []
+        for grid in self._grids:
+            low, high = grid[i], grid[i + 1]
+            values.append((1.0 - fy) * ((1.0 - fx) * low[j] + fx * low[j + 1])
+                          + fy * ((1.0 - fx) * high[j] + fx * high[j + 1]))
+        return values[0], values[1], values[2]
+
+    def place(self, mocap_pos: np.ndarray, mocap_quat: np.ndarray, x: float, y: float) -> None:
+        """Move the plane (a mocap body's row of `mocap_pos`, `mocap_quat`) to touch the green at
+        (x, y) with its normal n = (-h_x, -h_y, 1) / |.|: the rotation of +z onto n."""
+        height, slope_x, slope_y = self.surface(x, y)
+        nz = 1.0 / math.sqrt(1.0 + slope_x * slope_x + slope_y * slope_y)
+        w, qx, qy = 1.0 + nz, slope_y * nz, -slope_x * nz
+        norm = math.sqrt(w * w + qx * qx + qy * qy)
+        mocap_pos[0], mocap_pos[1], mocap_pos[2] = x, y, height
+        mocap_quat[0], mocap_quat[1], mocap_quat[2], mocap_quat[3] = w / norm, qx / norm, qy / norm, 0.0
