@@ -24,8 +24,19 @@ class TangentPlane:
         self._cell = (float(x_m[1] - x_m[0]), float(y_m[1] - y_m[0]))
         self._last = (len(y_m) - 2, len(x_m) - 2)  # the last cell's (row, column)
         slope_y, slope_x = np.gradient(heights_m, y_m, x_m)
-        # plain lists: indexing them from Python is several times faster than indexing numpy arrays
-        self._grids = [grid.tolist() for grid in (heights_m, slope_x, slope_y)]
+        self._grids = np.stack([heights_m, slope_x, slope_y])
+        # Each cell's bilinear coefficients as plain floats, made when the ball first reaches it:
+        # scalar arithmetic on Python floats is several times faster than indexing numpy arrays.
+        self._cells: dict[tuple[int, int], tuple[float, ...]] = {}
+
+    def _coefficients(self, i: int, j: int) -> tuple[float, ...]:
+        """(a, b, c, d) of v = a + b fx + c fy + d fx fy for height, dh/dx and dh/dy in cell (i, j)."""
+        table = []
+        for grid in range(3):
+            v00, v01 = self._grids.item(grid, i, j), self._grids.item(grid, i, j + 1)
+            v10, v11 = self._grids.item(grid, i + 1, j), self._grids.item(grid, i + 1, j + 1)
+            table += [v00, v01 - v00, v10 - v00, v11 - v10 - v01 + v00]
+        return tuple(table)
 
     def surface(self, x: float, y: float) -> tuple[float, float, float]:
         """(height, dh/dx, dh/dy) at (x, y), bilinearly interpolated; clamped to the grid's edge."""
@@ -33,12 +44,13 @@ class TangentPlane:
         row = min(max((y - self._y0) / self._cell[1], 0.0), self._last[0] + 1.0)
         j, i = min(int(col), self._last[1]), min(int(row), self._last[0])
         fx, fy = col - j, row - i
-        values = []
-        for grid in self._grids:
-            low, high = grid[i], grid[i + 1]
-            values.append((1.0 - fy) * ((1.0 - fx) * low[j] + fx * low[j + 1])
-                          + fy * ((1.0 - fx) * high[j] + fx * high[j + 1]))
-        return values[0], values[1], values[2]
+        cell = self._cells.get((i, j))
+        if cell is None:
+            cell = self._cells[(i, j)] = self._coefficients(i, j)
+        fxy = fx * fy
+        return (cell[0] + cell[1] * fx + cell[2] * fy + cell[3] * fxy,
+                cell[4] + cell[5] * fx + cell[6] * fy + cell[7] * fxy,
+                cell[8] + cell[9] * fx + cell[10] * fy + cell[11] * fxy)
 
     def place(self, mocap_pos: np.ndarray, mocap_quat: np.ndarray, x: float, y: float) -> None:
         """Move the plane (a mocap body's row of `mocap_pos`, `mocap_quat`) to touch the green at

@@ -51,11 +51,13 @@ class SceneSettings:
     # What the ball rolls on after the strike: "hfield" (the heightfields all the way), or
     # "tangent_plane" (putter/contact_plane.py: a plane kept tangent to the smooth green under the
     # ball, stepped with `plane_integrator` at `plane_timestep_s`, and the heightfields again
-    # within `cup_zone_radius_m` of the hole, so the cup is the carved one).
+    # within `cup_zone_radius_m` of the hole, so the cup is the carved one: its triangles reach
+    # 64 mm from the centre (the carve radius and a cell's diagonal), and the ball's side 21 mm
+    # beyond that).
     roll_contact: str = "tangent_plane"
     plane_integrator: str = "implicitfast"
     plane_timestep_s: float = 0.002
-    cup_zone_radius_m: float = 0.1
+    cup_zone_radius_m: float = 0.09
 
     def __post_init__(self):
         if self.roll_contact not in ROLL_CONTACTS:
@@ -160,7 +162,7 @@ def _add_crossed_twin(spec: mujoco.MjSpec, green_geom, normalised: np.ndarray) -
     """Add the same surface as a heightfield turned +90 deg about z: twin[r, c] = heights[c, ncol-1-r]."""
     size = spec.hfield("green").size
     spec.add_hfield(name="green_crossed", nrow=normalised.shape[1], ncol=normalised.shape[0],
-                    size=[size[1], size[0], size[2], size[3]], userdata=normalised.T[::-1, :].ravel().tolist())
+                    size=[size[1], size[0], size[2], size[3]], userdata=normalised.T[::-1, :].ravel())
     spec.worldbody.add_geom(
         name="green_crossed", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="green_crossed",
         pos=green_geom.pos, quat=[np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)], rgba=[0, 0, 0, 0],
@@ -182,7 +184,7 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
     hfield.nrow, hfield.ncol = heights.shape
     hfield.size = [(x_m[-1] - x_m[0]) / 2, (y_m[-1] - y_m[0]) / 2, span_m, HFIELD_BASE_M]
     normalised = (heights - low_m) / span_m
-    hfield.userdata = normalised.ravel().tolist()
+    hfield.userdata = normalised.ravel()
     green_geom = spec.geom("green")
     green_geom.pos = [(x_m[0] + x_m[-1]) / 2, (y_m[0] + y_m[-1]) / 2, low_m]
     if settings.crossed_hfield:

@@ -19,7 +19,7 @@ from putter.rules import BALL_DIAMETER_M, CUP_RADIUS_M
 from putter.scene import BACKSWING_RAD, Scene, SceneSettings, build_scene
 
 SAMPLE_STEPS = 10  # one trajectory sample (and stop check) per 10 ms of simulated time
-STRIKE_ZONE_RAD = 0.02  # within this swing angle of the ball, step one by one to catch the separation
+STRIKE_ZONE_RAD = 0.002  # within this swing angle of the ball (the head meets it at 0), step at the strike timestep
 RAISED_ARM_RAD = -1.0  # swing angle that parks the head clear of a released ball
 MIN_SWING_RADPS = 0.1  # slower swings barely reach the ball; the velocity motor's range starts here
 PATH_START_RADIUS_M = 2 * BALL_DIAMETER_M
@@ -243,16 +243,20 @@ class PuttSimulator:
         Near the ball the steps shrink to the scene's strike timestep: the stiff strike contact
         lasts only a few milliseconds, and resolving it finely makes the launch repeatable."""
         m, d, s = self.model, self.data, self.scene
-        # Far from the ball, step in chunks: the head cannot cover the gap left within one chunk.
-        sample_s = SAMPLE_STEPS * m.opt.timestep
-        chunk_rad = 2.0 * d.ctrl[s.swing_actuator] * sample_s
-        while d.qpos[s.swing_qpos] + chunk_rad < -STRIKE_ZONE_RAD:
-            mujoco.mj_step(m, d, SAMPLE_STEPS)
-            samples.steps["stroke"] += SAMPLE_STEPS
-            self._check_health()
-            samples.take()
+        sample_s, last_sample_s = SAMPLE_STEPS * s.timestep_s, d.time
+        # Far from the ball, step in chunks of a sample, then one step at a time: the head cannot
+        # cover the gap left within one chunk or step.
+        for steps in (SAMPLE_STEPS, 1):
+            gap_rad = 2.0 * d.ctrl[s.swing_actuator] * steps * s.timestep_s
+            while d.qpos[s.swing_qpos] + gap_rad < -STRIKE_ZONE_RAD:
+                mujoco.mj_step(m, d, steps)
+                samples.steps["stroke"] += steps
+                self._check_health()
+                if d.time - last_sample_s >= sample_s - 1e-9:
+                    samples.take()
+                    last_sample_s = d.time
         m.opt.timestep = s.strike_timestep_s
-        touched, last_sample_s = False, d.time
+        touched = False
         while True:
             mujoco.mj_step(m, d)
             samples.steps["strike"] += 1
@@ -318,12 +322,14 @@ class PuttSimulator:
 
     def _advance(self, samples: "_Samples") -> None:
         """Roll on for one sample (SAMPLE_STEPS steps of the scene's timestep): on the heightfields,
-        or, with a tangent plane, on the plane while the ball is beyond the cup zone (placed before
-        each of its steps) and on the heightfields within it."""
+        or, with a tangent plane, on the plane while the ball cannot reach the cup zone within the
+        sample (the plane placed before each of its steps), and on the heightfields otherwise."""
         m, d, s = self.model, self.data, self.scene
         if s.plane is not None:
             x, y = d.qpos[s.ball_qpos][:2]
-            on_plane = math.hypot(x - self._hole[0], y - self._hole[1]) >= s.cup_zone_radius_m
+            vx, vy = d.qvel[s.ball_qvel][:2]
+            reach_m = math.hypot(vx, vy) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
+            on_plane = math.hypot(x - self._hole[0], y - self._hole[1]) - reach_m >= s.cup_zone_radius_m
             if on_plane != self._on_plane:
                 s.use_plane(m, on_plane)
                 m.opt.integrator = s.plane_integrator if on_plane else s.roll_integrator
