@@ -58,6 +58,6 @@ class TangentPlane:
         height, slope_x, slope_y = self.surface(x, y)
         nz = 1.0 / math.sqrt(1.0 + slope_x * slope_x + slope_y * slope_y)
         w, qx, qy = 1.0 + nz, slope_y * nz, -slope_x * nz
-        norm = math.sqrt(w * w + qx * qx + qy * qy)
-        mocap_pos[0], mocap_pos[1], mocap_pos[2] = x, y, height
-        mocap_quat[0], mocap_quat[1], mocap_quat[2], mocap_quat[3] = w / norm, qx / norm, qy / norm, 0.0
+        scale = 1.0 / math.sqrt(w * w + qx * qx + qy * qy)
+        mocap_pos[:] = (x, y, height)
+        mocap_quat[:] = (w * scale, qx * scale, qy * scale, 0.0)

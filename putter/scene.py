@@ -41,8 +41,9 @@ class SceneSettings:
     strike_timestep_s: float = 1e-4
     # A second, invisible copy of the heightfield turned 90 degrees, so that its triangle
     # diagonals run the other way: the sideways pushes from prism edges of the two copies
-    # cancel, and straight rolls stay straight (docs/RESULTS.md, "Straight rolls").
-    crossed_hfield: bool = True
+    # cancel, and straight rolls on the heightfield stay straight (docs/RESULTS.md, "Straight
+    # rolls"). None: only when the roll is on the heightfield (roll_contact "hfield").
+    crossed_hfield: bool | None = None
     cup_depth_m: float = CUP_DEPTH_M + 0.01
     # Vertices within this radius drop to the cup's floor. The triangles from the last
     # dropped vertex to the first kept one slope over one cell, so carving a little inside
@@ -55,13 +56,15 @@ class SceneSettings:
     # 64 mm from the centre (the carve radius and a cell's diagonal), and the ball's side 21 mm
     # beyond that).
     roll_contact: str = "tangent_plane"
-    plane_integrator: str = "implicitfast"
-    plane_timestep_s: float = 0.002
+    plane_integrator: str = "RK4"
+    plane_timestep_s: float = 0.005
     cup_zone_radius_m: float = 0.09
 
     def __post_init__(self):
         if self.roll_contact not in ROLL_CONTACTS:
             raise ValueError(f"roll_contact: {self.roll_contact!r} is not one of {', '.join(ROLL_CONTACTS)}")
+        if self.crossed_hfield is None:
+            object.__setattr__(self, "crossed_hfield", self.roll_contact == "hfield")
 
 
 @lru_cache(maxsize=None)

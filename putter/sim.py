@@ -148,7 +148,12 @@ class PuttSimulator:
         self.result_cache_size = result_cache_size
         self._results: collections.OrderedDict[tuple[float, float], PuttResult] = collections.OrderedDict()
         self.cache_hits = 0  # putts answered from the result cache
-        self._hole = np.asarray(green.hole_m, float)
+        self._hole = tuple(float(v) for v in green.hole_m)
+        # views into the data, read and written every step
+        self._ball_qpos, self._ball_qvel = self.data.qpos[self.scene.ball_qpos], self.data.qvel[self.scene.ball_qvel]
+        if self.scene.plane is not None:
+            self._plane_pos = self.data.mocap_pos[self.scene.plane_mocap]
+            self._plane_quat = self.data.mocap_quat[self.scene.plane_mocap]
         self._start = np.asarray(green.start_m, float)
         self._on_green = OnGreenMask(green, settings.cell_m)
         self._arm_bodies = [self.model.body("yaw_base").id, self.model.body("arm").id]
@@ -298,7 +303,8 @@ class PuttSimulator:
             if not self._on_green(pos[0], pos[1]):
                 reason = StopReason.OFF_GREEN
                 break
-            still = still + 1 if np.linalg.norm(d.qvel[s.ball_qvel][:3]) < self.rest_speed_mps else 0
+            qvel = self._ball_qvel
+            still = still + 1 if math.sqrt(qvel[0] ** 2 + qvel[1] ** 2 + qvel[2] ** 2) < self.rest_speed_mps else 0
             if still >= rest_samples:
                 reason = StopReason.AT_REST
                 break
@@ -326,10 +332,9 @@ class PuttSimulator:
         sample (the plane placed before each of its steps), and on the heightfields otherwise."""
         m, d, s = self.model, self.data, self.scene
         if s.plane is not None:
-            x, y = d.qpos[s.ball_qpos][:2]
-            vx, vy = d.qvel[s.ball_qvel][:2]
-            reach_m = math.hypot(vx, vy) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
-            on_plane = math.hypot(x - self._hole[0], y - self._hole[1]) - reach_m >= s.cup_zone_radius_m
+            qpos, qvel = self._ball_qpos, self._ball_qvel
+            reach_m = math.hypot(qvel[0], qvel[1]) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
+            on_plane = math.hypot(qpos[0] - self._hole[0], qpos[1] - self._hole[1]) - reach_m >= s.cup_zone_radius_m
             if on_plane != self._on_plane:
                 s.use_plane(m, on_plane)
                 m.opt.integrator = s.plane_integrator if on_plane else s.roll_integrator
@@ -337,9 +342,9 @@ class PuttSimulator:
                 self._on_plane = on_plane
             if on_plane:
                 steps = int(round(SAMPLE_STEPS * s.timestep_s / s.plane_timestep_s))
-                qpos, mocap_pos, mocap_quat = d.qpos[s.ball_qpos], d.mocap_pos[s.plane_mocap], d.mocap_quat[s.plane_mocap]
+                place, mocap_pos, mocap_quat = s.plane.place, self._plane_pos, self._plane_quat
                 for _ in range(steps):
-                    s.plane.place(mocap_pos, mocap_quat, qpos[0], qpos[1])
+                    place(mocap_pos, mocap_quat, qpos[0], qpos[1])
                     mujoco.mj_step(m, d)
                 samples.steps["plane"] += steps
                 return
@@ -348,7 +353,7 @@ class PuttSimulator:
 
     def _in_cup(self, pos) -> bool:
         """Dropped: inside the cup's radius and the ball's centre a diameter below the rim."""
-        return (np.hypot(pos[0] - self._hole[0], pos[1] - self._hole[1]) < CUP_RADIUS_M
+        return (math.hypot(pos[0] - self._hole[0], pos[1] - self._hole[1]) < CUP_RADIUS_M
                 and pos[2] < self.scene.rim_height_m - BALL_DIAMETER_M)
 
 

@@ -71,7 +71,7 @@ def sim_for(key: str) -> PuttSimulator:
             "wide": lambda: PuttSimulator(flat_green(size_m=(8.0, 8.0), start_m=(4.0, 4.0), hole_m=(7.5, 7.5))),
             "wide_plain": lambda: PuttSimulator(
                 flat_green(size_m=(8.0, 8.0), start_m=(4.0, 4.0), hole_m=(7.5, 7.5)),
-                settings=SceneSettings(roll_integrator="implicitfast", crossed_hfield=False)),
+                settings=SceneSettings(roll_contact="hfield")),  # the roll on the heightfield, as sessions 1-6
             # a 20 m strip, so that fast balls that cross the cup can roll out on the green
             "long": lambda: PuttSimulator(flat_green(size_m=(1.0, 20.0), start_m=(0.5, 1.0), hole_m=(0.5, 2.0))),
             # the same strip with the cup far away: putts roll out undisturbed
@@ -372,7 +372,7 @@ def section_drift(bounds: Bounds, args) -> None:
         rows.append((f"{b:g}", *(f"{1000 * results['wide', s][i][0]:+.1f}" for s in DRIFT_STARTS_CELLS),
                      f"{ours[1]:.3f}", f"{1000 * plain[0]:+.1f}", f"{plain[1]:.3f}"))
     table(("bearing (°)", *(f"drift (mm), start +({ox:g}, {oy:g}) cell" for ox, oy in DRIFT_STARTS_CELLS),
-           "roll (m), start +(0, 0)", "plain settings: drift (mm), start +(0, 0)", "plain: roll (m)"), rows)
+           "roll (m), start +(0, 0)", "heightfield roll: drift (mm), start +(0, 0)", "heightfield: roll (m)"), rows)
 
     def worst(key, starts):
         return max(abs(d) for s in starts for d, _ in results[key, s])
@@ -381,8 +381,8 @@ def section_drift(bounds: Bounds, args) -> None:
         return np.array([r for s in DRIFT_STARTS_CELLS for _, r in results[key, s]])
 
     rows = []
-    for key, label in (("wide", "ours: RK4 roll + crossed twin hfield"),
-                       ("wide_plain", 'plain: roll_integrator="implicitfast", crossed_hfield=False')):
+    for key, label in (("wide", "ours: the tangent plane (RK4, 5 ms)"),
+                       ("wide_plain", 'the heightfield: roll_contact="hfield" (RK4 1 ms, crossed twin)')):
         r = rolls(key)
         rows.append((label, f"{1000 * worst(key, DRIFT_STARTS_CELLS[:1]):.1f}",
                      f"{1000 * worst(key, DRIFT_STARTS_CELLS):.1f}",
@@ -392,7 +392,7 @@ def section_drift(bounds: Bounds, args) -> None:
            "rms drift, 64 rolls (mm)", "roll distance range (m)", "roll spread / mean"), rows)
     print("Contact chatter during the roll (from release until it slows to 0.05 m/s), start +(0, 0):\n")
     rows = []
-    for key, label in (("wide", "ours"), ("wide_plain", "plain")):
+    for key, label in (("wide", "ours"), ("wide_plain", "heightfield")):
         for b in (90.0, 22.5, 45.0):
             free, vz, rise = contact_chatter(sim_for(key), b)
             rows.append((label, f"{b:g}", f"{100 * free:.0f} %", f"{1000 * vz:.1f}", f"{1e6 * rise:.0f}"))

@@ -21,7 +21,7 @@ from tests.conftest import flat_green
 
 HOLED = (1.1, 90.0)
 SHORT = (0.5, 90.0)
-OFF_GREEN = (4.0, 90.0)
+OFF_GREEN = (4.0, 85.0)  # 5 deg beside the cup: a ball this fast that hits the cup's far edge can jump and stop
 # misses that stay on the green: short, long, and wide on either side
 MISSES = (SHORT, (0.8, 90.0), (2.0, 90.0), (1.1, 80.0), (1.1, 101.0), (0.3, 60.0))
 
