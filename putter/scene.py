@@ -57,7 +57,7 @@ class SceneSettings:
     # beyond that).
     roll_contact: str = "tangent_plane"
     plane_integrator: str = "RK4"
-    plane_timestep_s: float = 0.005
+    plane_timestep_s: float = 0.01
     cup_zone_radius_m: float = 0.09
 
     def __post_init__(self):

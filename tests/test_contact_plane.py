@@ -48,16 +48,18 @@ def test_the_roll_uses_the_plane_away_from_the_cup_and_the_heightfield_near_it()
     beside = sim.release((hx + 0.08, hy - 0.5), (0.0, 1.2))  # through the cup zone, clear of the cup
     assert far.step_counts["roll"] == 0 and far.step_counts["plane"] > 0
     assert beside.step_counts["roll"] > 0 and beside.step_counts["plane"] > 0
-    # Crossing into the heightfield and out again does not turn the ball, and brakes it only as
-    # the heightfield does over the ~0.2 m it carries it: at the same friction it rolls ~1 % less
-    # far than the plane (each contact has its own stimp table), so 1.6 mm less here.
+    # Crossing into the heightfield and out again barely turns the ball (0.3 mm), and brakes it by
+    # 0.5 % of the roll at most: at the same friction the heightfield rolls ~1 % less far than the
+    # plane (each contact has its own stimp table), and the plane's softer contact (its 10 ms steps
+    # make MuJoCo stretch the time constant to 20 ms) sets the ball a little deeper: 6 mm here.
+    roll_m = far.final_position_m[1] - (hy - 0.5)
     assert beside.final_position_m[0] == pytest.approx(hx + 0.08, abs=1e-3)
-    assert beside.final_position_m[1] - (hy - 0.5) == pytest.approx(far.final_position_m[1] - (hy - 0.5), abs=3e-3)
+    assert beside.final_position_m[1] - (hy - 0.5) == pytest.approx(roll_m, rel=0.005)
 
 
 def test_plane_steps_are_close_to_a_fine_reference_on_a_hill():
-    """A 3.8 m putt over single_hill's hill, stepped as the scene does (implicitfast, 2 ms), rests
-    within 5 cm of the same roll stepped with RK4 at 0.25 ms (measured: 2.6 cm)."""
+    """A 3.8 m putt over single_hill's hill, stepped as the scene does (RK4, 10 ms), rests within
+    5 cm of the same roll stepped at 0.25 ms (measured: 4.0 cm)."""
     from putter.greens import load_green, resolve_green
 
     green = load_green(resolve_green("single_hill"))
