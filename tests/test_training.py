@@ -150,18 +150,17 @@ def test_generalize_measures_held_out_greens_by_putt_length(tmp_path):
 
 @pytest.mark.parametrize("seed", [21, 145, 198])
 def test_tuned_planner_holes_crested_hills_that_the_per_part_correction_circles(seed):
-    """Seed 21's green: a 0.2 m hill where a swing of 2.05 rad/s stops 1.6 m short and 2.10 crests
-    and runs past; the bracketed per-part correction took 131 putts (docs/RESULTS.md), tuned's
-    planner 4. Seed 145's: a 0.25 m hill; the balls that cleared its crest passed the hole at
-    1.25-1.5 m/s, beyond the planner's slow window, and only its fast target (FAST_SPEED_MPS) plans
-    such a pass (5 putts; 408 without it, 180 for the per-part correction). Seed 198's: a 0.27 m
-    hill whose ridge moves the pass by 0.35 m for 0.13 % of swing; only holding the swing of a close
-    pass and re-aiming (roll_planner's `_hold`) holes it in a few putts (39 without)."""
+    """Three greens with a crested 0.2-0.27 m hill, where the bracketed per-part correction alone
+    (tuned without its planner) takes over 300, 54 and 103 putts: a swing that stops short of the
+    crest and one a few percent faster that runs past. Tuned's planner holes them in 5, 4 and 11.
+    On seed 198's ridge the pass moves by decimetres for a tiny change of swing, and holding the
+    swing of a close pass while re-aiming (roll_planner's `_hold`) matters: 25 putts without it.
+    (Measured with the tangent-plane roll, session 7; docs/RESULTS.md, `tuned`.)"""
     green = random_green_for(seed)
     env = make_env(green, load_preset("tuned"), max_putts=15)
     agent = make_agent(load_preset("tuned"), env.simulator, seed)
     result = run_training(env, agent, episodes=1)
-    assert result.holed_per_episode[0] and result.first_episode_putts <= 8
+    assert result.holed_per_episode[0] and result.first_episode_putts <= 12
 
 
 def test_tuned_plans_its_first_putt_on_a_new_green_with_the_launches_of_the_last():
