@@ -150,6 +150,7 @@ class PuttSimulator:
         self.cache_hits = 0  # putts answered from the result cache
         self._hole = tuple(float(v) for v in green.hole_m)
         # views into the data, read and written every step
+        self._warnings = self.data.warning.number
         self._ball_qpos, self._ball_qvel = self.data.qpos[self.scene.ball_qpos], self.data.qvel[self.scene.ball_qvel]
         if self.scene.plane is not None:
             self._plane_pos = self.data.mocap_pos[self.scene.plane_mocap]
@@ -157,7 +158,8 @@ class PuttSimulator:
         self._start = np.asarray(green.start_m, float)
         self._on_green = OnGreenMask(green, settings.cell_m)
         self._arm_bodies = [self.model.body("yaw_base").id, self.model.body("arm").id]
-        self._head_ball = {self.scene.head_geom, self.scene.ball_geom}
+        head, ball = self.scene.head_geom, self.scene.ball_geom
+        self._head_ball = ([head, ball], [ball, head])  # a contact's geom pair, either way round
         hi = self.model.actuator_ctrlrange[self.scene.swing_actuator][1]
         self.swing_limits_radps = (MIN_SWING_RADPS, float(hi))
         lo, hi = np.degrees(self.model.actuator_ctrlrange[self.scene.direction_actuator])
@@ -194,12 +196,13 @@ class PuttSimulator:
 
     def _head_touches_ball(self) -> bool:
         d = self.data
-        geoms = d.contact.geom[: d.ncon]
-        return any({int(a), int(b)} == self._head_ball for a, b in geoms)
+        return any(pair in self._head_ball for pair in d.contact.geom[: d.ncon].tolist())
 
     def _check_health(self) -> None:
+        """Raise if MuJoCo warned: its own checks catch non-finite or huge qpos, qvel and qacc
+        (and then reset the data), so the warning counters say it all."""
         d = self.data
-        if d.warning.number.any() or not math.isfinite(d.qpos.sum() + d.qvel.sum()):
+        if self._warnings.any():
             warned = [mujoco.mjtWarning(i).name for i, n in enumerate(d.warning.number) if n > 0]
             raise SimulationError(
                 f"MuJoCo diverged at t={d.time:.3f} s (warnings: {', '.join(warned) or 'none'}; "
