@@ -24,7 +24,7 @@ class TangentPlane:
         self._cell = (float(x_m[1] - x_m[0]), float(y_m[1] - y_m[0]))
         self._last = (len(y_m) - 2, len(x_m) - 2)  # the last cell's (row, column)
         slope_y, slope_x = np.gradient(heights_m, y_m, x_m)
-        self._grids = np.stack([heights_m, slope_x, slope_y])
+        self._grids = (np.ascontiguousarray(heights_m), slope_x, slope_y)
         # Each cell's bilinear coefficients as plain floats, made when the ball first reaches it:
         # scalar arithmetic on Python floats is several times faster than indexing numpy arrays.
         self._cells: dict[tuple[int, int], tuple[float, ...]] = {}
@@ -32,9 +32,8 @@ class TangentPlane:
     def _coefficients(self, i: int, j: int) -> tuple[float, ...]:
         """(a, b, c, d) of v = a + b fx + c fy + d fx fy for height, dh/dx and dh/dy in cell (i, j)."""
         table = []
-        for grid in range(3):
-            v00, v01 = self._grids.item(grid, i, j), self._grids.item(grid, i, j + 1)
-            v10, v11 = self._grids.item(grid, i + 1, j), self._grids.item(grid, i + 1, j + 1)
+        for grid in self._grids:
+            v00, v01, v10, v11 = grid.item(i, j), grid.item(i, j + 1), grid.item(i + 1, j), grid.item(i + 1, j + 1)
             table += [v00, v01 - v00, v10 - v00, v11 - v10 - v01 + v00]
         return tuple(table)
 

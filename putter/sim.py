@@ -158,6 +158,7 @@ class PuttSimulator:
         self._start = np.asarray(green.start_m, float)
         self._on_green = OnGreenMask(green, settings.cell_m)
         self._arm_bodies = [self.model.body("yaw_base").id, self.model.body("arm").id]
+        assert self._arm_bodies[1] == self._arm_bodies[0] + 1, "the arm body must follow its yaw base"
         head, ball = self.scene.head_geom, self.scene.ball_geom
         self._head_ball = ([head, ball], [ball, head])  # a contact's geom pair, either way round
         hi = self.model.actuator_ctrlrange[self.scene.swing_actuator][1]
@@ -381,14 +382,16 @@ class _Samples:
     """Trajectory samples of the ball and arm bodies, taken every SAMPLE_STEPS steps."""
 
     def __init__(self, sim: PuttSimulator):
-        self._data, self._ball, self._arm = sim.data, sim.scene.ball_qpos, sim._arm_bodies
+        d, first_arm = sim.data, sim._arm_bodies[0]
+        arm = slice(first_arm, first_arm + len(sim._arm_bodies))  # the arm's bodies follow their base
+        self._data, self._views = d, (d.qpos[sim.scene.ball_qpos], d.xpos[arm], d.xquat[arm])
         self._rows: list[tuple] = []
         self.steps = {"stroke": 0, "strike": 0, "roll": 0, "plane": 0}  # mj_step calls per phase
         self.take()
 
     def take(self) -> None:
-        d = self._data
-        self._rows.append((d.time, d.qpos[self._ball].copy(), d.xpos[self._arm].copy(), d.xquat[self._arm].copy()))
+        ball, arm_pos, arm_quat = self._views
+        self._rows.append((self._data.time, ball.copy(), arm_pos.copy(), arm_quat.copy()))
 
     def arrays(self) -> dict:
         times, ball, arm_pos, arm_quat = zip(*self._rows)
