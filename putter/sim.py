@@ -294,21 +294,21 @@ class PuttSimulator:
             self._advance(samples)
             self._check_health()
             samples.take()
-            pos = d.qpos[s.ball_qpos][:3]
-            if pos[2] < s.floor_height_m:
+            x, y, z = self._ball_qpos[:3].tolist()
+            if z < s.floor_height_m:
                 raise SimulationError(f"the ball fell through the green at t={d.time:.3f} s "
-                                      f"(z = {pos[2]:.3f} m, below the cup floor)")
-            if self._on_plane and pos[2] < d.mocap_pos[s.plane_mocap][2]:
+                                      f"(z = {z:.3f} m, below the cup floor)")
+            if self._on_plane and z < self._plane_pos[2]:
                 raise SimulationError(f"the ball sank through the tangent plane at t={d.time:.3f} s "
-                                      f"(its centre {d.mocap_pos[s.plane_mocap][2] - pos[2]:.3f} m below the green)")
-            if self._in_cup(pos):
+                                      f"(its centre {self._plane_pos[2] - z:.3f} m below the green)")
+            if self._in_cup(x, y, z):
                 reason = StopReason.HOLED
                 break
-            if not self._on_green(pos[0], pos[1]):
+            if not self._on_green(x, y):
                 reason = StopReason.OFF_GREEN
                 break
-            qvel = self._ball_qvel
-            still = still + 1 if math.sqrt(qvel[0] ** 2 + qvel[1] ** 2 + qvel[2] ** 2) < self.rest_speed_mps else 0
+            vx, vy, vz = self._ball_qvel[:3].tolist()
+            still = still + 1 if math.sqrt(vx * vx + vy * vy + vz * vz) < self.rest_speed_mps else 0
             if still >= rest_samples:
                 reason = StopReason.AT_REST
                 break
@@ -336,9 +336,11 @@ class PuttSimulator:
         sample (the plane placed before each of its steps), and on the heightfields otherwise."""
         m, d, s = self.model, self.data, self.scene
         if s.plane is not None:
-            qpos, qvel = self._ball_qpos, self._ball_qvel
-            reach_m = math.hypot(qvel[0], qvel[1]) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
-            on_plane = math.hypot(qpos[0] - self._hole[0], qpos[1] - self._hole[1]) - reach_m >= s.cup_zone_radius_m
+            qpos = self._ball_qpos
+            x, y = qpos[:2].tolist()
+            vx, vy = self._ball_qvel[:2].tolist()
+            reach_m = math.hypot(vx, vy) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
+            on_plane = math.hypot(x - self._hole[0], y - self._hole[1]) - reach_m >= s.cup_zone_radius_m
             if on_plane != self._on_plane:
                 s.use_plane(m, on_plane)
                 m.opt.integrator = s.plane_integrator if on_plane else s.roll_integrator
@@ -355,10 +357,10 @@ class PuttSimulator:
         mujoco.mj_step(m, d, SAMPLE_STEPS)
         samples.steps["roll"] += SAMPLE_STEPS
 
-    def _in_cup(self, pos) -> bool:
+    def _in_cup(self, x: float, y: float, z: float) -> bool:
         """Dropped: inside the cup's radius and the ball's centre a diameter below the rim."""
-        return (math.hypot(pos[0] - self._hole[0], pos[1] - self._hole[1]) < CUP_RADIUS_M
-                and pos[2] < self.scene.rim_height_m - BALL_DIAMETER_M)
+        return (math.hypot(x - self._hole[0], y - self._hole[1]) < CUP_RADIUS_M
+                and z < self.scene.rim_height_m - BALL_DIAMETER_M)
 
 
 class OnGreenMask:

@@ -4,8 +4,9 @@
         [--rerun-keep PATH.rrd] [--long N [--long-rate 40]]
 
 The raw rate replays the same physics steps per putt (the stroke at 1 ms, the strike at the
-scene's strike timestep, the roll with its integrator) as bare `mujoco.mj_step(model, data, n)`
-calls, with no checks and no sampling; the ratio "putt loop / raw" is the overhead of the putt
+scene's strike timestep, the roll on the tangent plane and on the heightfield near the cup, each
+with its integrator and timestep) as bare `mujoco.mj_step(model, data, n)` calls, with no checks,
+no sampling and no placing of the plane; the ratio "putt loop / raw" is the overhead of the putt
 loop. Reports medians over repeats.
 
 Then the cost of recording (putter/recording.py): the same putts, each logged with
@@ -84,7 +85,8 @@ def time_recorded(sim: PuttSimulator, putts, path: Path, every: int) -> tuple[fl
 
 
 def time_raw(sim: PuttSimulator, steps: list[dict]) -> float:
-    """The same physics steps as the putts (per phase: integrator and timestep), with no checks."""
+    """The same physics steps as the putts (per phase: integrator and timestep), with no checks;
+    the plane steps on the plane left where the reset put it (no placement)."""
     model, data, scene = sim.model, sim.data, sim.scene
     start = time.perf_counter()
     for counts in steps:
@@ -92,6 +94,11 @@ def time_raw(sim: PuttSimulator, steps: list[dict]) -> float:
         mujoco.mj_step(model, data, counts["stroke"])
         model.opt.timestep = scene.strike_timestep_s
         mujoco.mj_step(model, data, counts["strike"])
+        if counts["plane"]:
+            scene.use_plane(model, True)
+            model.opt.timestep, model.opt.integrator = scene.plane_timestep_s, scene.plane_integrator
+            mujoco.mj_step(model, data, counts["plane"])
+            scene.use_plane(model, False)
         model.opt.timestep, model.opt.integrator = scene.timestep_s, scene.roll_integrator
         mujoco.mj_step(model, data, counts["roll"])
     return time.perf_counter() - start
