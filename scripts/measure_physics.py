@@ -381,7 +381,8 @@ def section_drift(bounds: Bounds, args) -> None:
         return np.array([r for s in DRIFT_STARTS_CELLS for _, r in results[key, s]])
 
     rows = []
-    for key, label in (("wide", "ours: the tangent plane (RK4, 5 ms)"),
+    ours = SceneSettings()
+    for key, label in (("wide", f"ours: the tangent plane ({ours.plane_integrator}, {ours.plane_timestep_s * 1000:g} ms)"),
                        ("wide_plain", 'the heightfield: roll_contact="hfield" (RK4 1 ms, crossed twin)')):
         r = rolls(key)
         rows.append((label, f"{1000 * worst(key, DRIFT_STARTS_CELLS[:1]):.1f}",
