@@ -284,30 +284,54 @@ class PuttSimulator:
         d.ctrl[s.swing_actuator] = 0.0
 
     def _roll(self, samples: "_Samples", swing_radps: float, direction_deg: float, *, launch=None) -> PuttResult:
-        """Step until the ball rests, drops, leaves the green, or time runs out."""
+        """Step until the ball rests, drops, leaves the green, or time runs out: a sample
+        (SAMPLE_STEPS steps of the scene's timestep) at a time, on the heightfields, or with a
+        tangent plane on the plane while the ball cannot reach the cup zone within the sample (the
+        plane placed before each of its steps) and on the heightfields otherwise. (The loop runs
+        some 500 times a putt, so it reads the state as Python floats through views made once.)"""
         m, d, s = self.model, self.data, self.scene
         launch = d.qvel[s.ball_qvel][:2].copy() if launch is None else np.asarray(launch, float)
         m.opt.integrator = s.roll_integrator
         rest_samples = int(round(self.rest_duration_s / (SAMPLE_STEPS * s.timestep_s)))
+        qpos, qvel, hole_x, hole_y = self._ball_qpos, self._ball_qvel, *self._hole
+        if s.plane is not None:
+            place, plane_pos, plane_quat = s.plane.place, self._plane_pos, self._plane_quat
+            plane_steps = int(round(SAMPLE_STEPS * s.timestep_s / s.plane_timestep_s))
         still = 0
         while True:
-            self._advance(samples)
+            if s.plane is not None:
+                x, y = qpos[:2].tolist()
+                vx, vy = qvel[:2].tolist()
+                reach_m = math.hypot(vx, vy) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
+                on_plane = math.hypot(x - hole_x, y - hole_y) - reach_m >= s.cup_zone_radius_m
+                if on_plane != self._on_plane:
+                    self._roll_on_plane(on_plane)
+            if self._on_plane:
+                for step in range(plane_steps):
+                    if step:
+                        x, y = qpos[:2].tolist()
+                    place(plane_pos, plane_quat, x, y)
+                    mujoco.mj_step(m, d)
+                samples.steps["plane"] += plane_steps
+            else:
+                mujoco.mj_step(m, d, SAMPLE_STEPS)
+                samples.steps["roll"] += SAMPLE_STEPS
             self._check_health()
             samples.take()
-            x, y, z = self._ball_qpos[:3].tolist()
+            x, y, z = qpos[:3].tolist()
             if z < s.floor_height_m:
                 raise SimulationError(f"the ball fell through the green at t={d.time:.3f} s "
                                       f"(z = {z:.3f} m, below the cup floor)")
-            if self._on_plane and z < self._plane_pos[2]:
+            if self._on_plane and z < plane_pos[2]:
                 raise SimulationError(f"the ball sank through the tangent plane at t={d.time:.3f} s "
-                                      f"(its centre {self._plane_pos[2] - z:.3f} m below the green)")
+                                      f"(its centre {plane_pos[2] - z:.3f} m below the green)")
             if self._in_cup(x, y, z):
                 reason = StopReason.HOLED
                 break
             if not self._on_green(x, y):
                 reason = StopReason.OFF_GREEN
                 break
-            vx, vy, vz = self._ball_qvel[:3].tolist()
+            vx, vy, vz = qvel[:3].tolist()
             still = still + 1 if math.sqrt(vx * vx + vy * vy + vz * vz) < self.rest_speed_mps else 0
             if still >= rest_samples:
                 reason = StopReason.AT_REST
@@ -330,32 +354,14 @@ class PuttSimulator:
             path_miss_bearing_deg=path_b, sim_time_s=float(d.time), **arrays,
         )
 
-    def _advance(self, samples: "_Samples") -> None:
-        """Roll on for one sample (SAMPLE_STEPS steps of the scene's timestep): on the heightfields,
-        or, with a tangent plane, on the plane while the ball cannot reach the cup zone within the
-        sample (the plane placed before each of its steps), and on the heightfields otherwise."""
-        m, d, s = self.model, self.data, self.scene
-        if s.plane is not None:
-            qpos = self._ball_qpos
-            x, y = qpos[:2].tolist()
-            vx, vy = self._ball_qvel[:2].tolist()
-            reach_m = math.hypot(vx, vy) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
-            on_plane = math.hypot(x - self._hole[0], y - self._hole[1]) - reach_m >= s.cup_zone_radius_m
-            if on_plane != self._on_plane:
-                s.use_plane(m, on_plane)
-                m.opt.integrator = s.plane_integrator if on_plane else s.roll_integrator
-                m.opt.timestep = s.plane_timestep_s if on_plane else s.timestep_s
-                self._on_plane = on_plane
-            if on_plane:
-                steps = int(round(SAMPLE_STEPS * s.timestep_s / s.plane_timestep_s))
-                place, mocap_pos, mocap_quat = s.plane.place, self._plane_pos, self._plane_quat
-                for _ in range(steps):
-                    place(mocap_pos, mocap_quat, qpos[0], qpos[1])
-                    mujoco.mj_step(m, d)
-                samples.steps["plane"] += steps
-                return
-        mujoco.mj_step(m, d, SAMPLE_STEPS)
-        samples.steps["roll"] += SAMPLE_STEPS
+    def _roll_on_plane(self, on: bool) -> None:
+        """Switch the roll onto the tangent plane (its integrator and timestep) or back onto the
+        heightfields."""
+        m, s = self.model, self.scene
+        s.use_plane(m, on)
+        m.opt.integrator = s.plane_integrator if on else s.roll_integrator
+        m.opt.timestep = s.plane_timestep_s if on else s.timestep_s
+        self._on_plane = on
 
     def _in_cup(self, x: float, y: float, z: float) -> bool:
         """Dropped: inside the cup's radius and the ball's centre a diameter below the rim."""
