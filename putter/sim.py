@@ -370,20 +370,23 @@ class PuttSimulator:
 
 
 class OnGreenMask:
-    """`green.contains` precomputed on a grid of `cell_m` cells, for a cheap check in the putt loop."""
+    """`green.contains` precomputed on a grid of `cell_m` cells, for a cheap check in the putt loop
+    (a green without an outline is its rectangle, and needs no grid)."""
 
     def __init__(self, green, cell_m: float):
         self._size = green.size_m
-        n_cols, n_rows = (int(round(extent / cell_m)) + 1 for extent in green.size_m)
-        y, x = np.meshgrid(np.linspace(0, self._size[1], n_rows), np.linspace(0, self._size[0], n_cols),
-                           indexing="ij")
-        self._mask = np.asarray(green.contains(np.stack([x, y], axis=-1)))
-        self._scale = ((n_cols - 1) / self._size[0], (n_rows - 1) / self._size[1])
+        self._mask = None
+        if green.outline_m is not None:
+            n_cols, n_rows = (int(round(extent / cell_m)) + 1 for extent in green.size_m)
+            y, x = np.meshgrid(np.linspace(0, self._size[1], n_rows), np.linspace(0, self._size[0], n_cols),
+                               indexing="ij")
+            self._mask = np.asarray(green.contains(np.stack([x, y], axis=-1)))
+            self._scale = ((n_cols - 1) / self._size[0], (n_rows - 1) / self._size[1])
 
     def __call__(self, x: float, y: float) -> bool:
         if not (0.0 <= x <= self._size[0] and 0.0 <= y <= self._size[1]):
             return False
-        return bool(self._mask[int(round(y * self._scale[1])), int(round(x * self._scale[0]))])
+        return self._mask is None or bool(self._mask[int(round(y * self._scale[1])), int(round(x * self._scale[0]))])
 
 
 class _Samples:
