@@ -203,7 +203,7 @@ class PuttSimulator:
         """Raise if MuJoCo warned: its own checks catch non-finite or huge qpos, qvel and qacc
         (and then reset the data), so the warning counters say it all."""
         d = self.data
-        if self._warnings.any():
+        if any(self._warnings.tolist()):
             warned = [mujoco.mjtWarning(i).name for i, n in enumerate(d.warning.number) if n > 0]
             raise SimulationError(
                 f"MuJoCo diverged at t={d.time:.3f} s (warnings: {', '.join(warned) or 'none'}; "
