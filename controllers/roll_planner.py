@@ -222,8 +222,9 @@ class RollPlanner:
     def first_putt(self, situation: list, swing_radps: float, yaw_deg: float, *, start_xy, hole_xy, stimp_ft: float,
                    hill_height_m: float, hill_right_m: float) -> tuple[float, float] | None:
         """The first putt on a green with no path yet, planned with the launches of earlier greens
-        on a guess of it (HillPrior): a hill of the observed height, halfway along the line and
-        `hill_right_m` to its right. None on a green already putted on, or before any launch."""
+        on a guess of it (HillPrior.from_rise): the round hill, halfway along the line and
+        `hill_right_m` to its right, whose rise above the start-hole baseline is the observed
+        `hill_height_m` (s3). None on a green already putted on, or before any launch."""
         if situation == self.situation or not self.launches.launches:
             return None
         start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)

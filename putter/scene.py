@@ -36,7 +36,8 @@ class SceneSettings:
 
     cell_m: float = 0.01
     # The stroke is integrated with the template's implicitfast (a stiff strike contact and a
-    # velocity servo need implicit damping); the roll after separation with this integrator.
+    # velocity servo need implicit damping); the roll on the heightfield after separation (all of
+    # it with roll_contact "hfield", near the cup with "tangent_plane") with this integrator.
     roll_integrator: str = "RK4"
     strike_timestep_s: float = 1e-4
     # A second, invisible copy of the heightfield turned 90 degrees, so that its triangle
@@ -52,9 +53,9 @@ class SceneSettings:
     # What the ball rolls on after the strike: "hfield" (the heightfields all the way), or
     # "tangent_plane" (putter/contact_plane.py: a plane kept tangent to the smooth green under the
     # ball, stepped with `plane_integrator` at `plane_timestep_s`, and the heightfields again
-    # within `cup_zone_radius_m` of the hole, so the cup is the carved one: its triangles reach
-    # 64 mm from the centre (the carve radius and a cell's diagonal), and the ball's side 21 mm
-    # beyond that).
+    # whenever the ball could come within `cup_zone_radius_m` of the hole during the next 10 ms
+    # sample, so the cup is the carved one: its triangles reach 64 mm from the centre (the carve
+    # radius and a cell's diagonal), and the ball's side 21 mm beyond that).
     roll_contact: str = "tangent_plane"
     plane_integrator: str = "RK4"
     plane_timestep_s: float = 0.01
@@ -150,6 +151,7 @@ class Scene:
         """The third friction component of the ball and of everything it rolls on."""
         surfaces = [*self.surface_geoms, *([] if self.plane_geom is None else [self.plane_geom])]
         model.geom_friction[[self.ball_geom, *surfaces], 2] = rolling_friction
+        self.rolling_friction = rolling_friction
 
     def use_plane(self, model: mujoco.MjModel, on: bool) -> None:
         """Let the ball touch the tangent plane (on) or the heightfields (off)."""
@@ -176,7 +178,7 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
     """Compile the putting scene for `green` (a putter.greens.Green)."""
     x_m, y_m = hole_aligned_axes(green, settings.cell_m)
     heights = resample_heights(green, x_m, y_m)
-    plane = TangentPlane(heights, x_m, y_m) if settings.roll_contact == "tangent_plane" else None
+    plane = TangentPlane(heights.copy(), x_m, y_m) if settings.roll_contact == "tangent_plane" else None  # uncarved
     rim_m = carve_cup(heights, x_m, y_m, green.hole_m,
                       radius_m=settings.cup_carve_radius_m, depth_m=settings.cup_depth_m)
     low_m, high_m = float(heights.min()), float(heights.max())

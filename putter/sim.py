@@ -129,7 +129,7 @@ class PuttSimulator:
 
     Args:
       green: a `putter.greens.Green`.
-      settings: scene settings (cell size, cup carving).
+      settings: scene settings (cell size, cup carving, what the ball rolls on).
       time_limit_s: simulated time after which a putt stops as `timeout`.
       rest_speed_mps: the ball is at rest below this speed...
       rest_duration_s: ...held for this long.
@@ -200,8 +200,9 @@ class PuttSimulator:
         return any(pair in self._head_ball for pair in d.contact.geom[: d.ncon].tolist())
 
     def _check_health(self) -> None:
-        """Raise if MuJoCo warned: its own checks catch non-finite or huge qpos, qvel and qacc
-        (and then reset the data), so the warning counters say it all."""
+        """Raise if MuJoCo warned. Its checks of non-finite or huge qpos, qvel and qacc (after which
+        it resets the data) run at the start of each step, so a bad state left by the last step is
+        caught by the roll's own finiteness checks."""
         d = self.data
         if any(self._warnings.tolist()):
             warned = [mujoco.mjtWarning(i).name for i, n in enumerate(d.warning.number) if n > 0]
@@ -284,61 +285,45 @@ class PuttSimulator:
         d.ctrl[s.swing_actuator] = 0.0
 
     def _roll(self, samples: "_Samples", swing_radps: float, direction_deg: float, *, launch=None) -> PuttResult:
-        """Step until the ball rests, drops, leaves the green, or time runs out: a sample
-        (SAMPLE_STEPS steps of the scene's timestep) at a time, on the heightfields, or with a
-        tangent plane on the plane while the ball cannot reach the cup zone within the sample (the
-        plane placed before each of its steps) and on the heightfields otherwise. (The loop runs
-        some 500 times a putt, so it reads the state as Python floats through views made once.)"""
+        """Step until the ball rests, drops, leaves the green, or time runs out, a sample at a time
+        (`_roll_sample`). (The loop runs some 500 times a putt, so it reads the state as Python
+        floats through views made once.)"""
         m, d, s = self.model, self.data, self.scene
         launch = d.qvel[s.ball_qvel][:2].copy() if launch is None else np.asarray(launch, float)
         m.opt.integrator = s.roll_integrator
-        rest_samples = int(round(self.rest_duration_s / (SAMPLE_STEPS * s.timestep_s)))
-        qpos, qvel, hole_x, hole_y = self._ball_qpos, self._ball_qvel, *self._hole
-        if s.plane is not None:
-            place, plane_pos, plane_quat = s.plane.place, self._plane_pos, self._plane_quat
-            plane_steps = int(round(SAMPLE_STEPS * s.timestep_s / s.plane_timestep_s))
+        rest_samples = int(round(self.rest_duration_s / (SAMPLE_STEPS * m.opt.timestep)))
+        qpos, qvel = self._ball_qpos, self._ball_qvel
         still = 0
-        while True:
-            if s.plane is not None:
-                x, y = qpos[:2].tolist()
-                vx, vy = qvel[:2].tolist()
-                reach_m = math.hypot(vx, vy) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
-                on_plane = math.hypot(x - hole_x, y - hole_y) - reach_m >= s.cup_zone_radius_m
-                if on_plane != self._on_plane:
-                    self._roll_on_plane(on_plane)
+        try:
+            while True:
+                self._roll_sample(samples.steps)
+                samples.take()
+                x, y, z = qpos[:3].tolist()
+                if not math.isfinite(x + y + z):  # MuJoCo warns of a bad state only on the next step
+                    raise SimulationError(f"MuJoCo diverged at t={d.time:.3f} s (the ball's position is not finite)")
+                if z < s.floor_height_m:
+                    raise SimulationError(f"the ball fell through the green at t={d.time:.3f} s "
+                                          f"(z = {z:.3f} m, below the cup floor)")
+                if self._on_plane and z < self._plane_pos[2]:
+                    raise SimulationError(f"the ball sank through the tangent plane at t={d.time:.3f} s "
+                                          f"(its centre {self._plane_pos[2] - z:.3f} m below the green)")
+                if self._in_cup(x, y, z):
+                    reason = StopReason.HOLED
+                    break
+                if not self._on_green(x, y):
+                    reason = StopReason.OFF_GREEN
+                    break
+                vx, vy, vz = qvel[:3].tolist()
+                still = still + 1 if math.sqrt(vx * vx + vy * vy + vz * vz) < self.rest_speed_mps else 0
+                if still >= rest_samples:
+                    reason = StopReason.AT_REST
+                    break
+                if d.time >= self.time_limit_s:
+                    reason = StopReason.TIMEOUT
+                    break
+        finally:
             if self._on_plane:
-                for step in range(plane_steps):
-                    if step:
-                        x, y = qpos[:2].tolist()
-                    place(plane_pos, plane_quat, x, y)
-                    mujoco.mj_step(m, d)
-                samples.steps["plane"] += plane_steps
-            else:
-                mujoco.mj_step(m, d, SAMPLE_STEPS)
-                samples.steps["roll"] += SAMPLE_STEPS
-            self._check_health()
-            samples.take()
-            x, y, z = qpos[:3].tolist()
-            if z < s.floor_height_m:
-                raise SimulationError(f"the ball fell through the green at t={d.time:.3f} s "
-                                      f"(z = {z:.3f} m, below the cup floor)")
-            if self._on_plane and z < plane_pos[2]:
-                raise SimulationError(f"the ball sank through the tangent plane at t={d.time:.3f} s "
-                                      f"(its centre {plane_pos[2] - z:.3f} m below the green)")
-            if self._in_cup(x, y, z):
-                reason = StopReason.HOLED
-                break
-            if not self._on_green(x, y):
-                reason = StopReason.OFF_GREEN
-                break
-            vx, vy, vz = qvel[:3].tolist()
-            still = still + 1 if math.sqrt(vx * vx + vy * vy + vz * vz) < self.rest_speed_mps else 0
-            if still >= rest_samples:
-                reason = StopReason.AT_REST
-                break
-            if d.time >= self.time_limit_s:
-                reason = StopReason.TIMEOUT
-                break
+                self._roll_on_plane(False)  # leave the model as a reset leaves it
 
         final = d.qpos[s.ball_qpos][:3].copy()
         arrays = samples.arrays()
@@ -353,6 +338,40 @@ class PuttSimulator:
             miss_distance_m=miss_d, miss_bearing_deg=miss_b, path_miss_distance_m=path_d,
             path_miss_bearing_deg=path_b, sim_time_s=float(d.time), **arrays,
         )
+
+    def _roll_sample(self, steps: dict) -> None:
+        """Roll on for one trajectory sample (SAMPLE_STEPS steps of the scene's timestep): on the
+        heightfields, or with a tangent plane on the plane while the ball cannot reach the cup zone
+        within the sample (the plane placed before each of its steps) and on the heightfields
+        otherwise; `steps` counts the steps per phase. Raises SimulationError when MuJoCo warned."""
+        m, d, s = self.model, self.data, self.scene
+        if s.plane is not None:
+            x, y = self._ball_qpos[:2].tolist()
+            vx, vy = self._ball_qvel[:2].tolist()
+            if not math.isfinite(x + y + vx + vy):
+                raise SimulationError(f"MuJoCo diverged at t={d.time:.3f} s (the ball's state is not finite)")
+            reach_m = math.hypot(vx, vy) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
+            on_plane = math.hypot(x - self._hole[0], y - self._hole[1]) - reach_m >= s.cup_zone_radius_m
+            if on_plane != self._on_plane:
+                self._roll_on_plane(on_plane)
+            if on_plane:
+                plane_steps = SAMPLE_STEPS * s.timestep_s / s.plane_timestep_s
+                if plane_steps < 1 or abs(plane_steps - round(plane_steps)) > 1e-9:
+                    raise ValueError(f"plane_timestep_s: {s.plane_timestep_s:g} s does not divide the "
+                                     f"{SAMPLE_STEPS * s.timestep_s:g} s trajectory sample")
+                plane_steps = int(round(plane_steps))
+                place, plane_pos, plane_quat = s.plane.place, self._plane_pos, self._plane_quat
+                for step in range(plane_steps):
+                    if step:
+                        x, y = self._ball_qpos[:2].tolist()
+                    place(plane_pos, plane_quat, x, y)
+                    mujoco.mj_step(m, d)
+                steps["plane"] += plane_steps
+                self._check_health()
+                return
+        mujoco.mj_step(m, d, SAMPLE_STEPS)
+        steps["roll"] += SAMPLE_STEPS
+        self._check_health()
 
     def _roll_on_plane(self, on: bool) -> None:
         """Switch the roll onto the tangent plane (its integrator and timestep) or back onto the

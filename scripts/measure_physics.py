@@ -155,8 +155,9 @@ def straight_roll_drift_m(sim, bearing, *, start_m=None, distance_m=3.0) -> tupl
 
 
 def contact_chatter(sim, bearing, distance_m=3.0) -> tuple[float, float, float]:
-    """(share of steps with no ball contact, rms vertical speed m/s, highest rise of the ball's bottom above
-    the ground m) while a straight roll as `straight_roll_drift_m` slows from its release to 0.05 m/s."""
+    """(share of 10 ms trajectory samples with no ball contact, rms vertical speed m/s, highest rise of
+    the ball's bottom above the ground m) while a straight roll as `straight_roll_drift_m` slows from its
+    release to 0.05 m/s, stepped as `putt` steps it (PuttSimulator._roll_sample)."""
     speed = math.sqrt(2 * 5.49 / sim.green.stimp_ft * distance_m)
     limit = sim.time_limit_s
     sim.time_limit_s = 0.0  # the release then returns after its first 10 steps, and we step on
@@ -164,10 +165,10 @@ def contact_chatter(sim, bearing, distance_m=3.0) -> tuple[float, float, float]:
         sim.release(sim.green.start_m, speed * unit(bearing))
     finally:
         sim.time_limit_s = limit
-    m, d, s = sim.model, sim.data, sim.scene
-    free, vz, rise, steps = 0, [], 0.0, 0
+    d, s = sim.data, sim.scene
+    free, vz, rise, steps, counts = 0, [], 0.0, 0, {"roll": 0, "plane": 0}
     while np.linalg.norm(d.qvel[s.ball_qvel][:3]) > 0.05:
-        mujoco.mj_step(m, d)
+        sim._roll_sample(counts)
         steps += 1
         free += not any(s.ball_geom in (int(a), int(b)) for a, b in d.contact.geom[: d.ncon])
         vz.append(float(d.qvel[s.ball_qvel][2]))
@@ -397,7 +398,7 @@ def section_drift(bounds: Bounds, args) -> None:
         for b in (90.0, 22.5, 45.0):
             free, vz, rise = contact_chatter(sim_for(key), b)
             rows.append((label, f"{b:g}", f"{100 * free:.0f} %", f"{1000 * vz:.1f}", f"{1e6 * rise:.0f}"))
-    table(("settings", "bearing (°)", "steps with no ball contact", "rms vertical speed (mm/s)",
+    table(("settings", "bearing (°)", "10 ms samples with no ball contact", "rms vertical speed (mm/s)",
            "highest rise of the ball's bottom above the green (µm)"), rows)
     w = worst("wide", DRIFT_STARTS_CELLS)
     bounds.check("worst |drift| over 64 rolls ≤ 20 mm (goal ≤ 5 mm)", f"{1000 * w:.1f} mm", w <= 0.020)
@@ -442,11 +443,11 @@ def strike(sim: PuttSimulator, swing_radps: float, direction_deg: float = 90.0,
     forward = unit(direction_deg)
     spin = float(np.cross([0.0, 0.0, 1.0], [*forward, 0.0]) @ omega) * radius / max(launch, 1e-12)
     t_sep = d.time
-    m.opt.integrator = s.roll_integrator  # as PuttSimulator._roll
+    m.opt.integrator = s.roll_integrator  # as PuttSimulator._roll, a 10 ms sample at a time
     skid_s = rolling_mps = None
-    peak, rehit_steps, first_rehit_s, yaw_rate = launch, 0, None, 0.0
+    peak, rehit_steps, first_rehit_s, yaw_rate, counts = launch, 0, None, 0.0, {"roll": 0, "plane": 0}
     while d.time - t_sep < window_s:
-        mujoco.mj_step(m, d)
+        sim._roll_sample(counts)
         _, speed, slip = state()  # MuJoCo's soft contact leaves a few mm/s of slip even in a steady roll
         if skid_s is None and slip <= max(SLIP_ROLLING_MPS, SLIP_ROLLING_SHARE * speed):
             skid_s, rolling_mps = d.time - t_sep, speed
@@ -535,11 +536,11 @@ def settle(sim: PuttSimulator, position_m, seconds: float) -> dict:
     """Set the ball down at rest at `position_m`; report the putt's stop, then keep stepping
     `seconds` more and report the creep."""
     result = sim.release(position_m, (0.0, 0.0))
-    s, m, d = sim.scene, sim.model, sim.data
+    s, d = sim.scene, sim.data
     before = d.qpos[s.ball_qpos][:2].copy()
-    speeds = []
-    for _ in range(int(round(seconds / (10 * m.opt.timestep)))):
-        mujoco.mj_step(m, d, 10)
+    speeds, counts = [], {"roll": 0, "plane": 0}
+    for _ in range(int(round(seconds / (10 * s.timestep_s)))):
+        sim._roll_sample(counts)  # as the putt's roll steps it
         speeds.append(float(np.linalg.norm(d.qvel[s.ball_qvel][:3])))
     after = d.qpos[s.ball_qpos][:2].copy()
     moved = result.final_position_m[:2] - np.asarray(position_m, float)

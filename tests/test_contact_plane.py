@@ -51,7 +51,8 @@ def test_the_roll_uses_the_plane_away_from_the_cup_and_the_heightfield_near_it()
     # Crossing into the heightfield and out again barely turns the ball (0.3 mm), and brakes it by
     # 0.5 % of the roll at most: at the same friction the heightfield rolls ~1 % less far than the
     # plane (each contact has its own stimp table), and the plane's softer contact (its 10 ms steps
-    # make MuJoCo stretch the time constant to 20 ms) sets the ball a little deeper: 6 mm here.
+    # make MuJoCo stretch the time constant to 20 ms) sets the ball ~0.1 mm deeper. Here the ball
+    # rolls 6 mm less far.
     roll_m = far.final_position_m[1] - (hy - 0.5)
     assert beside.final_position_m[0] == pytest.approx(hx + 0.08, abs=1e-3)
     assert beside.final_position_m[1] - (hy - 0.5) == pytest.approx(roll_m, rel=0.005)

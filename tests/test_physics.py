@@ -5,16 +5,19 @@ import numpy as np
 import pytest
 
 from putter.rules import CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
+from putter.scene import ROLL_CONTACTS, SceneSettings
 from putter.sim import PuttSimulator, StopReason
 from tests.conftest import flat_green
 
 STIMP_RELEASE_M = (2.5, 0.5)
 
 
+@pytest.mark.parametrize("roll_contact", ROLL_CONTACTS)
 @pytest.mark.parametrize("stimp_ft", [7.0, 8.5, 10.0, 11.5, 13.0])
-def test_stimpmeter_roll_matches_the_green_speed(stimp_ft):
-    """A ball released rolling at 1.83 m/s on flat ground rolls `stimp_ft` feet, within 3 %."""
-    sim = PuttSimulator(flat_green(stimp_ft=stimp_ft, hole_m=(4.5, 6.5)))
+def test_stimpmeter_roll_matches_the_green_speed(stimp_ft, roll_contact):
+    """A ball released rolling at 1.83 m/s on flat ground rolls `stimp_ft` feet, within 3 %, on
+    either roll contact (each has its own calibration table)."""
+    sim = PuttSimulator(flat_green(stimp_ft=stimp_ft, hole_m=(4.5, 6.5)), settings=SceneSettings(roll_contact=roll_contact))
     result = sim.release(STIMP_RELEASE_M, (0.0, STIMP_LAUNCH_SPEED_MPS))
     assert result.stop_reason is StopReason.AT_REST
     rolled_ft = np.hypot(*(result.final_position_m[:2] - STIMP_RELEASE_M)) / FOOT_M
@@ -74,10 +77,14 @@ def straight_roll_drift_m(sim, bearing_deg, distance_m=3.0):
     return float(direction[0] * offset[1] - direction[1] * offset[0]), float(offset @ direction)
 
 
-def test_straight_rolls_on_flat_green_barely_drift(wide_flat_sim):
-    """Edge contacts between hfield prisms push a rolling ball sideways; keep it <= 20 mm over 3 m."""
-    drifts, rolls = zip(*(straight_roll_drift_m(wide_flat_sim, b) for b in np.arange(16) * 22.5))
-    assert max(abs(d) for d in drifts) <= 0.020
+@pytest.mark.parametrize("roll_contact, worst_drift_m", [("hfield", 0.020), ("tangent_plane", 0.001)])
+def test_straight_rolls_on_flat_green_barely_drift(roll_contact, worst_drift_m):
+    """Edge contacts between hfield prisms push a rolling ball sideways: keep it <= 20 mm over 3 m
+    (the crossed twin halves it). The tangent plane has no edges: under 1 mm (0.0 measured)."""
+    sim = PuttSimulator(flat_green(size_m=(8.0, 8.0), start_m=(4.0, 4.0), hole_m=(7.5, 7.5)),
+                        settings=SceneSettings(roll_contact=roll_contact))
+    drifts, rolls = zip(*(straight_roll_drift_m(sim, b) for b in np.arange(16) * 22.5))
+    assert max(abs(d) for d in drifts) <= worst_drift_m
     assert np.ptp(rolls) < 0.03 * np.mean(rolls)
 
 

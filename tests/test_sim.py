@@ -134,9 +134,18 @@ def test_divergence_raises_instead_of_returning_nan():
         sim.putt(1.0, 90.0)
 
 
-@pytest.mark.parametrize("roll_contact", ["hfield", "tangent_plane"])
-def test_ball_falling_through_the_green_raises(roll_contact):
+@pytest.mark.parametrize("roll_contact, start_m, message", [("hfield", (2.5, 1.5), "fell through"),
+                                                             ("tangent_plane", (1.0, 1.0), "sank through")])
+def test_ball_falling_through_the_green_raises(roll_contact, start_m, message):
+    """Steps far too coarse: the ball sinks through the heightfield near the hole, or through the
+    plane far from it."""
     sim = PuttSimulator(flat_green(), settings=SceneSettings(roll_contact=roll_contact))
-    sim.scene.timestep_s = sim.scene.plane_timestep_s = 0.2  # far too coarse: the ball sinks through the surface
-    with pytest.raises(SimulationError, match="fell through|sank through"):
-        sim.release((2.5, 1.5), (0.0, 1.0))
+    sim.scene.timestep_s = sim.scene.plane_timestep_s = 0.2
+    with pytest.raises(SimulationError, match=message):
+        sim.release(start_m, (0.0, 0.5))
+
+
+def test_a_plane_step_that_does_not_divide_the_sample_is_refused():
+    sim = PuttSimulator(flat_green(), settings=SceneSettings(plane_timestep_s=0.003))
+    with pytest.raises(ValueError, match="plane_timestep_s"):
+        sim.release((1.0, 1.0), (0.0, 0.5))
