@@ -197,6 +197,11 @@ class SlopeField:
             self.solve()
 
 
+def _round_hill(offsets, sigma_m: float) -> np.ndarray:
+    """exp(-|offset|² / 2σ²) for offsets (N, 2) from a round hill's top: its height, per unit."""
+    return np.exp(-0.5 * np.einsum("ij,ij->i", offsets, offsets) / sigma_m**2)
+
+
 class HillPrior:
     """A guessed green before any path on it: one round hill, H = 5/7 g h exp(-|p - c|² / 2σ²)
     (a rolling ball's slope term, as in SlopeField), and the stimp's rolling resistance."""
@@ -215,14 +220,13 @@ class HillPrior:
         on a wide hill the rise is a small part of the height, and the flank's slope, which turns
         the ball, is about the same for any σ."""
         centre = np.asarray(centre_m, float)
-        ends = np.array([start_m, hole_m], float) - centre
-        flank = float(np.exp(-0.5 * np.einsum("ij,ij->i", ends, ends) / sigma_m**2).mean())
+        flank = float(_round_hill(np.array([start_m, hole_m], float) - centre, sigma_m).mean())
         height = min(rise_m / (1.0 - flank), max_height_m) if flank < 1.0 else max_height_m
         return cls(lower_m, upper_m, height_m=height, centre_m=centre, sigma_m=sigma_m, decel_mps2=decel_mps2)
 
     def gradient(self, points) -> np.ndarray:
         offset = np.asarray(points, float) - self.centre
-        value = self.height * np.exp(-0.5 * np.einsum("ij,ij->i", offset, offset) / self.sigma**2)
+        value = self.height * _round_hill(offset, self.sigma)
         return -offset / self.sigma**2 * value[:, None]
 
 

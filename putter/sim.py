@@ -155,6 +155,11 @@ class PuttSimulator:
         if self.scene.plane is not None:
             self._plane_pos = self.data.mocap_pos[self.scene.plane_mocap]
             self._plane_quat = self.data.mocap_quat[self.scene.plane_mocap]
+            plane_steps = SAMPLE_STEPS * self.scene.timestep_s / self.scene.plane_timestep_s
+            if plane_steps < 1 or abs(plane_steps - round(plane_steps)) > 1e-9:
+                raise ValueError(f"plane_timestep_s: {self.scene.plane_timestep_s:g} s does not divide the "
+                                 f"{SAMPLE_STEPS * self.scene.timestep_s:g} s trajectory sample")
+            self._plane_steps = int(round(plane_steps))  # plane steps per trajectory sample
         self._start = np.asarray(green.start_m, float)
         self._on_green = OnGreenMask(green, settings.cell_m)
         self._arm_bodies = [self.model.body("yaw_base").id, self.model.body("arm").id]
@@ -293,6 +298,8 @@ class PuttSimulator:
         m.opt.integrator = s.roll_integrator
         rest_samples = int(round(self.rest_duration_s / (SAMPLE_STEPS * m.opt.timestep)))
         qpos, qvel = self._ball_qpos, self._ball_qvel
+        if not math.isfinite(sum(qpos.tolist()) + sum(qvel.tolist())):  # the strike's last step is unchecked
+            raise SimulationError(f"MuJoCo diverged at t={d.time:.3f} s (the ball's state is not finite)")
         still = 0
         try:
             while True:
@@ -348,25 +355,18 @@ class PuttSimulator:
         if s.plane is not None:
             x, y = self._ball_qpos[:2].tolist()
             vx, vy = self._ball_qvel[:2].tolist()
-            if not math.isfinite(x + y + vx + vy):
-                raise SimulationError(f"MuJoCo diverged at t={d.time:.3f} s (the ball's state is not finite)")
             reach_m = math.hypot(vx, vy) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
             on_plane = math.hypot(x - self._hole[0], y - self._hole[1]) - reach_m >= s.cup_zone_radius_m
             if on_plane != self._on_plane:
                 self._roll_on_plane(on_plane)
             if on_plane:
-                plane_steps = SAMPLE_STEPS * s.timestep_s / s.plane_timestep_s
-                if plane_steps < 1 or abs(plane_steps - round(plane_steps)) > 1e-9:
-                    raise ValueError(f"plane_timestep_s: {s.plane_timestep_s:g} s does not divide the "
-                                     f"{SAMPLE_STEPS * s.timestep_s:g} s trajectory sample")
-                plane_steps = int(round(plane_steps))
                 place, plane_pos, plane_quat = s.plane.place, self._plane_pos, self._plane_quat
-                for step in range(plane_steps):
+                for step in range(self._plane_steps):
                     if step:
                         x, y = self._ball_qpos[:2].tolist()
                     place(plane_pos, plane_quat, x, y)
                     mujoco.mj_step(m, d)
-                steps["plane"] += plane_steps
+                steps["plane"] += self._plane_steps
                 self._check_health()
                 return
         mujoco.mj_step(m, d, SAMPLE_STEPS)

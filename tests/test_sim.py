@@ -146,6 +146,5 @@ def test_ball_falling_through_the_green_raises(roll_contact, start_m, message):
 
 
 def test_a_plane_step_that_does_not_divide_the_sample_is_refused():
-    sim = PuttSimulator(flat_green(), settings=SceneSettings(plane_timestep_s=0.003))
     with pytest.raises(ValueError, match="plane_timestep_s"):
-        sim.release((1.0, 1.0), (0.0, 0.5))
+        PuttSimulator(flat_green(), settings=SceneSettings(plane_timestep_s=0.003))
