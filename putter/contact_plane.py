@@ -37,6 +37,11 @@ class TangentPlane:
             table += [v00, v01 - v00, v10 - v00, v11 - v10 - v01 + v00]
         return tuple(table)
 
+    def layout(self) -> tuple[tuple[np.ndarray, ...], tuple[float, float], tuple[float, float], tuple[int, int]]:
+        """The grids (heights, dh/dx, dh/dy), the first vertex (x, y), the cell's size (x, y) and the
+        last cell's (row, column): what putter/_plane_roll.c interpolates as `surface` does."""
+        return self._grids, (self._x0, self._y0), self._cell, self._last
+
     def surface(self, x: float, y: float) -> tuple[float, float, float]:
         """(height, dh/dx, dh/dy) at (x, y), bilinearly interpolated; clamped to the grid's edge."""
         col = min(max((x - self._x0) / self._cell[0], 0.0), self._last[1] + 1.0)

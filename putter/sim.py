@@ -15,6 +15,7 @@ import math
 import mujoco
 import numpy as np
 
+from putter.plane_roll import KERNEL, CompiledPlaneRoll, Stop
 from putter.rules import BALL_DIAMETER_M, CUP_RADIUS_M
 from putter.scene import BACKSWING_RAD, Scene, SceneSettings, build_scene
 
@@ -30,6 +31,10 @@ class StopReason(str, enum.Enum):
     HOLED = "holed"
     OFF_GREEN = "off_green"
     TIMEOUT = "timeout"
+
+
+_KERNEL_STOPS = {Stop.HOLED: StopReason.HOLED, Stop.OFF_GREEN: StopReason.OFF_GREEN,
+                 Stop.AT_REST: StopReason.AT_REST, Stop.TIMEOUT: StopReason.TIMEOUT}  # putter.plane_roll's
 
 
 class CommandError(ValueError):
@@ -134,10 +139,13 @@ class PuttSimulator:
       rest_speed_mps: the ball is at rest below this speed...
       rest_duration_s: ...held for this long.
       result_cache_size: how many recent putts' results to keep for repeated commands (0: none).
+      compiled_roll: roll on the tangent plane with the C kernel (putter.plane_roll) when it was
+        built; False: always in Python (the same results, bit for bit, more slowly).
     """
 
     def __init__(self, green, *, settings: SceneSettings = SceneSettings(), time_limit_s: float = 30.0,
-                 rest_speed_mps: float = 0.005, rest_duration_s: float = 0.3, result_cache_size: int = 64):
+                 rest_speed_mps: float = 0.005, rest_duration_s: float = 0.3, result_cache_size: int = 64,
+                 compiled_roll: bool = True):
         self.scene: Scene = build_scene(green, settings)
         self.green = green
         self.model = self.scene.model
@@ -164,12 +172,18 @@ class PuttSimulator:
         self._on_green = OnGreenMask(green, settings.cell_m)
         self._arm_bodies = [self.model.body("yaw_base").id, self.model.body("arm").id]
         assert self._arm_bodies[1] == self._arm_bodies[0] + 1, "the arm body must follow its yaw base"
+        arm = slice(self._arm_bodies[0], self._arm_bodies[0] + 2)
+        self._arm_views = (self.data.xpos[arm], self.data.xquat[arm])
         head, ball = self.scene.head_geom, self.scene.ball_geom
         self._head_ball = ([head, ball], [ball, head])  # a contact's geom pair, either way round
         hi = self.model.actuator_ctrlrange[self.scene.swing_actuator][1]
         self.swing_limits_radps = (MIN_SWING_RADPS, float(hi))
         lo, hi = np.degrees(self.model.actuator_ctrlrange[self.scene.direction_actuator])
         self.direction_limits_deg = (float(lo), float(hi))
+        self._compiled_roll = None
+        if compiled_roll and KERNEL is not None and self.scene.plane is not None:
+            self._compiled_roll = CompiledPlaneRoll(self, sample_steps=SAMPLE_STEPS, cup_radius_m=CUP_RADIUS_M,
+                                                    drop_depth_m=BALL_DIAMETER_M)
 
     # -- commands -----------------------------------------------------------------
     def check_command(self, swing_radps: float, direction_deg: float) -> None:
@@ -291,8 +305,9 @@ class PuttSimulator:
 
     def _roll(self, samples: "_Samples", swing_radps: float, direction_deg: float, *, launch=None) -> PuttResult:
         """Step until the ball rests, drops, leaves the green, or time runs out, a sample at a time
-        (`_roll_sample`). (The loop runs some 500 times a putt, so it reads the state as Python
-        floats through views made once.)"""
+        (`_roll_sample`, then `_stop_after_sample`). With the compiled kernel
+        (putter.plane_roll), the samples on the tangent plane are rolled in C, the same loop bit
+        for bit, and only those near the cup here."""
         m, d, s = self.model, self.data, self.scene
         launch = d.qvel[s.ball_qvel][:2].copy() if launch is None else np.asarray(launch, float)
         m.opt.integrator = s.roll_integrator
@@ -300,34 +315,25 @@ class PuttSimulator:
         qpos, qvel = self._ball_qpos, self._ball_qvel
         if not math.isfinite(sum(qpos.tolist()) + sum(qvel.tolist())):  # the strike's last step is unchecked
             raise SimulationError(f"MuJoCo diverged at t={d.time:.3f} s (the ball's state is not finite)")
-        still = 0
+        still, reason = 0, None
         try:
-            while True:
+            while reason is None:
+                if self._compiled_roll is not None:
+                    if not self._on_plane:
+                        self._roll_on_plane(True)  # the kernel's first check hands a ball in the cup zone back
+                    stop, still = self._compiled_roll.run(samples, still, rest_samples)
+                    if stop in _KERNEL_STOPS:
+                        reason = _KERNEL_STOPS[stop]
+                        break
+                    if stop is Stop.WARNED:
+                        self._check_health()
+                    if stop is Stop.BAD_STATE:
+                        self._stop_after_sample(still, rest_samples)  # raises its SimulationError
+                        raise RuntimeError("the compiled roll and _stop_after_sample disagree on a bad state")
+                    # Stop.ZONE: the next sample is on the heightfields
                 self._roll_sample(samples.steps)
                 samples.take()
-                x, y, z = qpos[:3].tolist()
-                if not math.isfinite(x + y + z):  # MuJoCo warns of a bad state only on the next step
-                    raise SimulationError(f"MuJoCo diverged at t={d.time:.3f} s (the ball's position is not finite)")
-                if z < s.floor_height_m:
-                    raise SimulationError(f"the ball fell through the green at t={d.time:.3f} s "
-                                          f"(z = {z:.3f} m, below the cup floor)")
-                if self._on_plane and z < self._plane_pos[2]:
-                    raise SimulationError(f"the ball sank through the tangent plane at t={d.time:.3f} s "
-                                          f"(its centre {self._plane_pos[2] - z:.3f} m below the green)")
-                if self._in_cup(x, y, z):
-                    reason = StopReason.HOLED
-                    break
-                if not self._on_green(x, y):
-                    reason = StopReason.OFF_GREEN
-                    break
-                vx, vy, vz = qvel[:3].tolist()
-                still = still + 1 if math.sqrt(vx * vx + vy * vy + vz * vz) < self.rest_speed_mps else 0
-                if still >= rest_samples:
-                    reason = StopReason.AT_REST
-                    break
-                if d.time >= self.time_limit_s:
-                    reason = StopReason.TIMEOUT
-                    break
+                reason, still = self._stop_after_sample(still, rest_samples)
         finally:
             if self._on_plane:
                 self._roll_on_plane(False)  # leave the model as a reset leaves it
@@ -345,6 +351,32 @@ class PuttSimulator:
             miss_distance_m=miss_d, miss_bearing_deg=miss_b, path_miss_distance_m=path_d,
             path_miss_bearing_deg=path_b, sim_time_s=float(d.time), **arrays,
         )
+
+    def _stop_after_sample(self, still: int, rest_samples: int) -> tuple[StopReason | None, int]:
+        """The checks after each roll sample (putter/_plane_roll.c makes the same): raises
+        SimulationError on a bad state; returns why the roll stops (None: on) and the count of
+        samples at rest so far, `still` before this one."""
+        d, s = self.data, self.scene
+        x, y, z = self._ball_qpos[:3].tolist()
+        if not math.isfinite(x + y + z):  # MuJoCo warns of a bad state only on the next step
+            raise SimulationError(f"MuJoCo diverged at t={d.time:.3f} s (the ball's position is not finite)")
+        if z < s.floor_height_m:
+            raise SimulationError(f"the ball fell through the green at t={d.time:.3f} s "
+                                  f"(z = {z:.3f} m, below the cup floor)")
+        if self._on_plane and z < self._plane_pos[2]:
+            raise SimulationError(f"the ball sank through the tangent plane at t={d.time:.3f} s "
+                                  f"(its centre {self._plane_pos[2] - z:.3f} m below the green)")
+        if self._in_cup(x, y, z):
+            return StopReason.HOLED, still
+        if not self._on_green(x, y):
+            return StopReason.OFF_GREEN, still
+        vx, vy, vz = self._ball_qvel[:3].tolist()
+        still = still + 1 if math.sqrt(vx * vx + vy * vy + vz * vz) < self.rest_speed_mps else 0
+        if still >= rest_samples:
+            return StopReason.AT_REST, still
+        if d.time >= self.time_limit_s:
+            return StopReason.TIMEOUT, still
+        return None, still
 
     def _roll_sample(self, steps: dict) -> None:
         """Roll on for one trajectory sample (SAMPLE_STEPS steps of the scene's timestep): on the
@@ -394,13 +426,18 @@ class OnGreenMask:
 
     def __init__(self, green, cell_m: float):
         self._size = green.size_m
-        self._mask = None
+        self._mask, self._scale = None, (0.0, 0.0)
         if green.outline_m is not None:
             n_cols, n_rows = (int(round(extent / cell_m)) + 1 for extent in green.size_m)
             y, x = np.meshgrid(np.linspace(0, self._size[1], n_rows), np.linspace(0, self._size[0], n_cols),
                                indexing="ij")
             self._mask = np.asarray(green.contains(np.stack([x, y], axis=-1)))
             self._scale = ((n_cols - 1) / self._size[0], (n_rows - 1) / self._size[1])
+
+    def layout(self) -> tuple[np.ndarray | None, tuple[float, float], tuple[float, float]]:
+        """The grid (rows along y; None for a rectangle), the cells per metre (x, y) and the green's
+        size (x, y): what putter/_plane_roll.c looks up as `__call__` does."""
+        return self._mask, self._scale, self._size
 
     def __call__(self, x: float, y: float) -> bool:
         if not (0.0 <= x <= self._size[0] and 0.0 <= y <= self._size[1]):
@@ -409,23 +446,40 @@ class OnGreenMask:
 
 
 class _Samples:
-    """Trajectory samples of the ball and arm bodies, taken every SAMPLE_STEPS steps."""
+    """Trajectory samples of the ball and arm bodies, taken every SAMPLE_STEPS steps, in arrays that
+    grow as needed (the compiled plane roll writes its rows into them too)."""
 
-    def __init__(self, sim: PuttSimulator):
-        d, first_arm = sim.data, sim._arm_bodies[0]
-        arm = slice(first_arm, first_arm + len(sim._arm_bodies))  # the arm's bodies follow their base
-        self._data, self._views = d, (d.qpos[sim.scene.ball_qpos], d.xpos[arm], d.xquat[arm])
-        self._rows: list[tuple] = []
+    def __init__(self, sim: PuttSimulator, capacity: int = 1024):
+        d = sim.data
+        self._data, self._views = d, (d.qpos[sim.scene.ball_qpos], *sim._arm_views)
+        arm_bodies = len(sim._arm_bodies)
+        self._arrays = (np.empty(capacity), np.empty((capacity, 7)), np.empty((capacity, arm_bodies, 3)),
+                        np.empty((capacity, arm_bodies, 4)))
+        self.count = 0
         self.steps = {"stroke": 0, "strike": 0, "roll": 0, "plane": 0}  # mj_step calls per phase
         self.take()
 
+    @property
+    def capacity(self) -> int:
+        return len(self._arrays[0])
+
+    def buffers(self) -> tuple[np.ndarray, ...]:
+        """The rows' arrays: times, ball qpos (7), arm body positions and quaternions."""
+        return self._arrays
+
+    def grow(self) -> None:
+        self._arrays = tuple(np.concatenate([a, np.empty_like(a)]) for a in self._arrays)
+
     def take(self) -> None:
-        ball, arm_pos, arm_quat = self._views
-        self._rows.append((self._data.time, ball.copy(), arm_pos.copy(), arm_quat.copy()))
+        if self.count == self.capacity:
+            self.grow()
+        times, ball, arm_pos, arm_quat = self._arrays
+        row = self.count
+        times[row] = self._data.time
+        ball[row], arm_pos[row], arm_quat[row] = self._views
+        self.count += 1
 
     def arrays(self) -> dict:
-        times, ball, arm_pos, arm_quat = zip(*self._rows)
-        ball = np.array(ball)
-        return {"times_s": np.array(times), "ball_positions_m": ball[:, :3], "ball_quats_wxyz": ball[:, 3:],
-                "arm_positions_m": np.array(arm_pos), "arm_quats_wxyz": np.array(arm_quat),
-                "step_counts": dict(self.steps)}
+        times, ball, arm_pos, arm_quat = (a[: self.count].copy() for a in self._arrays)
+        return {"times_s": times, "ball_positions_m": ball[:, :3], "ball_quats_wxyz": ball[:, 3:],
+                "arm_positions_m": arm_pos, "arm_quats_wxyz": arm_quat, "step_counts": dict(self.steps)}

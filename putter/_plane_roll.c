@@ -1,0 +1,131 @@
+/* The roll on the tangent plane, sample after sample, in C (putter/plane_roll.py drives it).
+
+   The same loop as PuttSimulator._roll with _roll_sample on the plane (putter/sim.py), with the
+   same floating-point operations in the same order, so that its trajectories are bit-identical to
+   the Python loop's (tests/test_plane_roll.py). Compile without FMA contraction
+   (-ffp-contract=off) for that. It knows nothing of MuJoCo's structs: it calls mj_step through a
+   function pointer, and reads and writes the state through pointers into MjData's arrays that
+   Python hands it. MjData's time it cannot see, so it adds up the steps' timesteps itself, as
+   mj_step does (Python checks that the two agree). */
+
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+typedef void (*step_fn)(const void *model, void *data);
+
+/* Why roll_plane returned: the values of plane_roll.Stop. */
+enum { ZONE = 1, FULL, WARNED, BAD_STATE, HOLED, OFF_GREEN, AT_REST, TIMEOUT };
+
+typedef struct {
+    const double *grid[3];  /* the uncarved heights and their x and y gradients, rows along y */
+    int64_t ncols, last_row, last_col;
+    double x0, y0, cell_x, cell_y;
+    const uint8_t *mask;  /* putter.sim.OnGreenMask's grid, or NULL for the green's rectangle */
+    int64_t mask_cols;
+    double mask_scale_x, mask_scale_y, size_x, size_y;
+    double hole_x, hole_y, zone_m, cup_radius_m, drop_z, floor_m, rest_speed_mps, time_limit_s;
+    int64_t rest_samples, sample_steps, plane_steps;
+    double timestep_s, plane_timestep_s;
+} Params;
+
+typedef struct {
+    step_fn step;
+    const void *model;
+    void *data;
+    double *qpos, *qvel, *mocap_pos, *mocap_quat;  /* the ball's 7 and 6, the plane's 3 and 4 */
+    const int32_t *warnings;                      /* MjData.warning.number ... */
+    int64_t warning_stride, nwarnings;            /* ... its stride in int32s, its length */
+    const double *arm_pos, *arm_quat;             /* the arm bodies' xpos (2 x 3) and xquat (2 x 4) */
+    double *times, *ball, *arm_pos_out, *arm_quat_out;  /* the samples' rows (putter.sim._Samples) */
+    int64_t capacity;
+} State;
+
+/* TangentPlane.surface: (height, dh/dx, dh/dy) bilinearly interpolated, clamped to the grid. */
+static void surface(const Params *p, double x, double y, double out[3]) {
+    double col = (x - p->x0) / p->cell_x, row = (y - p->y0) / p->cell_y;
+    if (col < 0.0) col = 0.0;
+    if (p->last_col + 1.0 < col) col = p->last_col + 1.0;
+    if (row < 0.0) row = 0.0;
+    if (p->last_row + 1.0 < row) row = p->last_row + 1.0;
+    int64_t j = (int64_t)col, i = (int64_t)row;
+    if (j > p->last_col) j = p->last_col;
+    if (i > p->last_row) i = p->last_row;
+    double fx = col - j, fy = row - i, fxy = fx * fy;
+    for (int k = 0; k < 3; k++) {
+        const double *g = p->grid[k] + i * p->ncols + j;
+        double v00 = g[0], v01 = g[1], v10 = g[p->ncols], v11 = g[p->ncols + 1];
+        out[k] = v00 + (v01 - v00) * fx + (v10 - v00) * fy + (v11 - v10 - v01 + v00) * fxy;
+    }
+}
+
+/* TangentPlane.place: the plane through the surface point, its normal (-h_x, -h_y, 1) / |.|. */
+static void place(const Params *p, State *s, double x, double y) {
+    double v[3];
+    surface(p, x, y, v);
+    double nz = 1.0 / sqrt(1.0 + v[1] * v[1] + v[2] * v[2]);
+    double w = 1.0 + nz, qx = v[2] * nz, qy = -v[1] * nz;
+    double scale = 1.0 / sqrt(w * w + qx * qx + qy * qy);
+    s->mocap_pos[0] = x;
+    s->mocap_pos[1] = y;
+    s->mocap_pos[2] = v[0];
+    s->mocap_quat[0] = w * scale;
+    s->mocap_quat[1] = qx * scale;
+    s->mocap_quat[2] = qy * scale;
+    s->mocap_quat[3] = 0.0;
+}
+
+/* OnGreenMask.__call__ (nearbyint rounds half to even, as Python's round). */
+static int on_green(const Params *p, double x, double y) {
+    if (!(0.0 <= x && x <= p->size_x && 0.0 <= y && y <= p->size_y)) return 0;
+    if (!p->mask) return 1;
+    return p->mask[(int64_t)nearbyint(y * p->mask_scale_y) * p->mask_cols + (int64_t)nearbyint(x * p->mask_scale_x)] != 0;
+}
+
+/* Roll on the plane while the ball cannot reach the cup zone within the next sample: place and
+   step, record the sample at row *n, then the stop checks of PuttSimulator._roll. *still counts
+   the samples at rest so far and *time is the data's time; both are carried across calls.
+   BAD_STATE means that one of _roll's SimulationError checks fails on the state left. */
+int roll_plane(const Params *p, State *s, int64_t *n, int64_t *still, double *time) {
+    for (;;) {
+        double x = s->qpos[0], y = s->qpos[1];
+        double reach_m = hypot(s->qvel[0], s->qvel[1]) * (double)p->sample_steps * p->timestep_s;
+        if (!(hypot(x - p->hole_x, y - p->hole_y) - reach_m >= p->zone_m)) return ZONE;
+        if (*n >= s->capacity) return FULL;
+        for (int64_t k = 0; k < p->plane_steps; k++) {
+            if (k) {
+                x = s->qpos[0];
+                y = s->qpos[1];
+            }
+            place(p, s, x, y);
+            s->step(s->model, s->data);
+            *time += p->plane_timestep_s;
+        }
+        for (int64_t w = 0; w < s->nwarnings; w++)
+            if (s->warnings[w * s->warning_stride]) return WARNED;
+        int64_t row = (*n)++;
+        s->times[row] = *time;
+        memcpy(s->ball + 7 * row, s->qpos, 7 * sizeof(double));
+        memcpy(s->arm_pos_out + 6 * row, s->arm_pos, 6 * sizeof(double));
+        memcpy(s->arm_quat_out + 8 * row, s->arm_quat, 8 * sizeof(double));
+        double z;
+        x = s->qpos[0];
+        y = s->qpos[1];
+        z = s->qpos[2];
+        if (!isfinite(x + y + z) || z < p->floor_m || z < s->mocap_pos[2]) return BAD_STATE;
+        if (hypot(x - p->hole_x, y - p->hole_y) < p->cup_radius_m && z < p->drop_z) return HOLED;
+        if (!on_green(p, x, y)) return OFF_GREEN;
+        double vx = s->qvel[0], vy = s->qvel[1], vz = s->qvel[2];
+        *still = sqrt(vx * vx + vy * vy + vz * vz) < p->rest_speed_mps ? *still + 1 : 0;
+        if (*still >= p->rest_samples) return AT_REST;
+        if (*time >= p->time_limit_s) return TIMEOUT;
+    }
+}
+
+/* A module with no Python functions: setuptools builds and places this file as an extension, and
+   putter/plane_roll.py loads roll_plane from it with ctypes. */
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_plane_roll", NULL, -1, NULL};
+
+PyMODINIT_FUNC PyInit__plane_roll(void) { return PyModule_Create(&module); }

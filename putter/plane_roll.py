@@ -1,0 +1,136 @@
+"""The roll on the tangent plane in C (putter/_plane_roll.c), for PuttSimulator._roll.
+
+Away from the cup, a putt's time is its roll on the tangent plane: one RK4 step per 10 ms sample,
+with the plane placed before it, a trajectory sample and the stop checks after it. In Python that
+loop costs as much again as MuJoCo's step. The C kernel runs the same loop, bit for bit, for as
+many samples as the ball stays clear of the cup zone, and hands back why it stopped; the Python
+loop takes the samples near the cup and the heightfield roll.
+
+`pip install -e .` builds the kernel (setup.py, optional: without a C compiler the install goes
+on, `KERNEL` is None, and the simulator rolls in Python, about a fifth slower per putt).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import enum
+import glob
+import importlib.util
+import os
+
+import mujoco
+import numpy as np
+
+_D, _I64, _P = ctypes.c_double, ctypes.c_int64, ctypes.c_void_p
+
+
+class Stop(enum.IntEnum):
+    """Why the kernel returned (its enum)."""
+
+    ZONE = 1  # the ball could reach the cup zone in the next sample: that sample is on the heightfields
+    FULL = 2  # the samples' arrays are full
+    WARNED = 3  # MuJoCo warned in the last sample's steps (not recorded)
+    BAD_STATE = 4  # one of the roll's SimulationError checks fails on the last sample
+    HOLED = 5
+    OFF_GREEN = 6
+    AT_REST = 7
+    TIMEOUT = 8
+
+
+class _Params(ctypes.Structure):
+    _fields_ = [("grid", _P * 3), ("ncols", _I64), ("last_row", _I64), ("last_col", _I64),
+                ("x0", _D), ("y0", _D), ("cell_x", _D), ("cell_y", _D),
+                ("mask", _P), ("mask_cols", _I64), ("mask_scale_x", _D), ("mask_scale_y", _D),
+                ("size_x", _D), ("size_y", _D),
+                ("hole_x", _D), ("hole_y", _D), ("zone_m", _D), ("cup_radius_m", _D), ("drop_z", _D),
+                ("floor_m", _D), ("rest_speed_mps", _D), ("time_limit_s", _D),
+                ("rest_samples", _I64), ("sample_steps", _I64), ("plane_steps", _I64),
+                ("timestep_s", _D), ("plane_timestep_s", _D)]
+
+
+class _State(ctypes.Structure):
+    _fields_ = [("step", _P), ("model", _P), ("data", _P),
+                ("qpos", _P), ("qvel", _P), ("mocap_pos", _P), ("mocap_quat", _P),
+                ("warnings", _P), ("warning_stride", _I64), ("nwarnings", _I64),
+                ("arm_pos", _P), ("arm_quat", _P),
+                ("times", _P), ("ball", _P), ("arm_pos_out", _P), ("arm_quat_out", _P), ("capacity", _I64)]
+
+
+def _address(array: np.ndarray) -> int:
+    return array.__array_interface__["data"][0]
+
+
+def _load():
+    """(roll_plane, the address of mj_step), or None when the kernel was not built."""
+    spec = importlib.util.find_spec("putter._plane_roll")
+    libraries = glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*"))
+    if spec is None or spec.origin is None or not libraries:
+        return None
+    roll = ctypes.CDLL(spec.origin).roll_plane
+    roll.argtypes = [ctypes.POINTER(_Params), ctypes.POINTER(_State), ctypes.POINTER(_I64),
+                     ctypes.POINTER(_I64), ctypes.POINTER(_D)]
+    roll.restype = ctypes.c_int
+    # the library MuJoCo's bindings loaded: dlopen hands back the same one
+    return roll, ctypes.cast(ctypes.CDLL(libraries[0]).mj_step, ctypes.c_void_p).value
+
+
+KERNEL = _load()
+
+
+class CompiledPlaneRoll:
+    """The kernel bound to one simulator (a `putter.sim.PuttSimulator` with a tangent plane):
+    `run` rolls its ball on the plane from the current state."""
+
+    def __init__(self, sim, *, sample_steps: int, cup_radius_m: float, drop_depth_m: float):
+        if KERNEL is None:
+            raise RuntimeError("putter._plane_roll was not built (pip install -e . needs a C compiler)")
+        self._roll, mj_step = KERNEL
+        self._sim = sim
+        s, d, plane, on_green = sim.scene, sim.data, sim.scene.plane, sim._on_green
+        grids, (x0, y0), (cell_x, cell_y), (last_row, last_col) = plane.layout()
+        mask, mask_scale, size = on_green.layout()
+        self._keep = [np.ascontiguousarray(g, float) for g in grids]  # the kernel reads these
+        p = self._params = _Params()
+        for k, grid in enumerate(self._keep):
+            p.grid[k] = _address(grid)
+        p.ncols, p.last_row, p.last_col = self._keep[0].shape[1], last_row, last_col
+        p.x0, p.y0, p.cell_x, p.cell_y = x0, y0, cell_x, cell_y
+        if mask is not None:
+            self._keep.append(np.ascontiguousarray(mask, np.uint8))
+            p.mask, p.mask_cols = _address(self._keep[-1]), mask.shape[1]
+            p.mask_scale_x, p.mask_scale_y = mask_scale
+        p.size_x, p.size_y = size
+        p.hole_x, p.hole_y = sim._hole
+        p.cup_radius_m, p.sample_steps, p.plane_steps = cup_radius_m, sample_steps, sim._plane_steps
+        self._drop_depth_m = drop_depth_m
+        st = self._state = _State()
+        st.step, st.model, st.data = mj_step, sim.model._address, d._address
+        st.qpos, st.qvel = _address(sim._ball_qpos), _address(sim._ball_qvel)
+        st.mocap_pos, st.mocap_quat = _address(sim._plane_pos), _address(sim._plane_quat)
+        warnings = d.warning.number
+        st.warnings, st.warning_stride, st.nwarnings = _address(warnings), warnings.strides[0] // 4, len(warnings)
+        st.arm_pos, st.arm_quat = (_address(view) for view in sim._arm_views)
+        self._count, self._still, self._time = _I64(), _I64(), _D()
+
+    def run(self, samples, still: int, rest_samples: int) -> tuple[Stop, int]:
+        """Roll on the plane (the model switched onto it), recording into `samples`
+        (putter.sim._Samples), with `still` of the `rest_samples` that stop the roll at rest so
+        far. Returns why it stopped and the samples at rest then."""
+        sim, p, st = self._sim, self._params, self._state
+        s = sim.scene  # read on every call, as the Python loop does
+        p.zone_m, p.floor_m, p.drop_z = s.cup_zone_radius_m, s.floor_height_m, s.rim_height_m - self._drop_depth_m
+        p.timestep_s, p.plane_timestep_s = s.timestep_s, s.plane_timestep_s
+        p.rest_speed_mps, p.time_limit_s, p.rest_samples = sim.rest_speed_mps, sim.time_limit_s, rest_samples
+        self._still.value, self._time.value = still, sim.data.time
+        while True:
+            st.times, st.ball, st.arm_pos_out, st.arm_quat_out = (_address(a) for a in samples.buffers())
+            st.capacity, self._count.value = samples.capacity, samples.count
+            before = samples.count
+            stop = Stop(self._roll(p, st, self._count, self._still, self._time))
+            samples.count = self._count.value
+            samples.steps["plane"] += (samples.count - before) * p.plane_steps
+            if self._time.value != sim.data.time:
+                raise RuntimeError(f"the plane roll's time {self._time.value!r} s is not MuJoCo's {sim.data.time!r} s")
+            if stop is not Stop.FULL:
+                return stop, self._still.value
+            samples.grow()

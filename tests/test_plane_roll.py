@@ -1,0 +1,70 @@
+"""The compiled tangent-plane roll (putter/_plane_roll.c) against the Python loop it replaces."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from putter import plane_roll
+from putter.experiments import random_green_for
+from putter.greens import load_green, resolve_green
+from putter.sim import PuttSimulator, StopReason, _Samples
+
+
+def _bearing_deg(green) -> float:
+    to_hole = np.subtract(green.hole_m, green.start_m)
+    return float(np.degrees(np.arctan2(to_hole[1], to_hole[0])))
+
+
+def _assert_same(compiled, python):
+    for field in dataclasses.fields(compiled):
+        a, b = getattr(compiled, field.name), getattr(python, field.name)
+        if isinstance(a, np.ndarray):
+            assert a.shape == b.shape and a.tobytes() == b.tobytes(), field.name  # bit for bit
+        else:
+            assert a == b, field.name
+
+
+def test_the_kernel_is_built():
+    """`pip install -e .` compiles it (setup.py); without it every putt rolls in Python."""
+    assert plane_roll.KERNEL is not None
+
+
+@pytest.mark.parametrize("green_name, swings", [
+    ("random_41", (1.0, 1.6, 2.2, 3.5)),  # a hill: rests short, long, and off the far edge
+    ("two_hills_curved", (1.2, 1.8, 3.0)),  # a curved outline: the on-green mask
+])
+def test_compiled_roll_is_bit_identical_to_the_python_loop(green_name, swings):
+    green = random_green_for(41) if green_name == "random_41" else load_green(resolve_green(green_name))
+    compiled = PuttSimulator(green, result_cache_size=0)
+    python = PuttSimulator(green, result_cache_size=0, compiled_roll=False)
+    assert compiled._compiled_roll is not None and python._compiled_roll is None
+    reasons = set()
+    for swing in swings:
+        for offset_deg in (-3.0, 0.0, 3.0):
+            command = (swing, _bearing_deg(green) + offset_deg)
+            a, b = compiled.putt(*command), python.putt(*command)
+            _assert_same(a, b)
+            assert a.step_counts["plane"] > 0
+            reasons.add(a.stop_reason)
+    assert {StopReason.AT_REST, StopReason.OFF_GREEN} <= reasons
+
+
+def test_a_holed_putt_crosses_the_cup_zone_the_same_way(short_flat_sim):
+    python = PuttSimulator(short_flat_sim.green, compiled_roll=False)
+    a, b = short_flat_sim.putt(1.1, 90.0), python.putt(1.1, 90.0)
+    assert a.stop_reason is StopReason.HOLED
+    assert a.step_counts["plane"] > 0 and a.step_counts["roll"] > 0  # the plane, then the cup on the heightfield
+    _assert_same(a, b)
+
+
+def test_full_sample_arrays_grow_and_lose_nothing(short_flat_sim):
+    """The kernel stops when the samples' arrays are full; they grow and it goes on."""
+    sim, command = short_flat_sim, (1.6, 92.0)
+    expected = sim.putt(*command)
+    sim._reset(*command)
+    samples = _Samples(sim, capacity=8)
+    sim._swing(samples)
+    result = sim._roll(samples, *command)
+    assert samples.capacity >= len(result.times_s) > 8 * 16
+    _assert_same(result, expected)
