@@ -100,6 +100,7 @@ class RuleBase:
         self._right_slope = np.concatenate([p.right_slope for p in self.partitions])
         self._word_slices = [slice(start, start + size) for start, size in zip(np.cumsum([0] + sizes[:-1]), sizes)]
         self._combine = _TNORMS[tnorm]
+        self._last_truth = None  # ((shape, bytes) of the states, (alpha, alpha_norm)) of the last truth()
 
     @property
     def n_inputs(self):
@@ -121,15 +122,26 @@ class RuleBase:
         return _triangles(states[..., self._input_of_word] - self._centres, self._left_slope, self._right_slope)
 
     def truth(self, states):
-        """Truth values alpha (Eq. 3.1) and normalised alpha / sum(alpha), each (..., n_rules).
+        """Truth values alpha (Eq. 3.1) and normalised alpha / sum(alpha), each (..., n_rules),
+        read-only.
 
         With strong partitions some word of every input has a positive degree, so sum(alpha) > 0.
+        The last states' values are kept: FQL asks again for the same states (its next state's
+        value, then the next act) wherever every putt starts from the same place.
         """
+        states = finite_array("states", states, last_dim=self.n_inputs)
+        key = (states.shape, states.tobytes())
+        if self._last_truth is not None and self._last_truth[0] == key:
+            return self._last_truth[1]
         degrees = self.memberships(states)
         alpha = degrees[..., self._word_slices[0]]
         for words in self._word_slices[1:]:  # grid: combine with the next input's words, last fastest
             alpha = self._combine(alpha[..., :, None], degrees[..., None, words]).reshape(*alpha.shape[:-1], -1)
-        return alpha, alpha / alpha.sum(axis=-1, keepdims=True)
+        values = alpha, alpha / alpha.sum(axis=-1, keepdims=True)
+        for array in values:
+            array.flags.writeable = False  # shared by every caller that asks for these states
+        self._last_truth = key, values
+        return values
 
     def rule_text(self, rule):
         """Rule `rule` as "IF distance is Long AND grass is Normal AND ..."."""

@@ -88,6 +88,20 @@ def test_rule_base_batches_and_min_tnorm():
     np.testing.assert_allclose(mins_norm.sum(-1), 1.0)
 
 
+def test_truth_of_the_same_states_is_kept_read_only_and_others_recomputed():
+    rules = fuzzy.RuleBase(STRENGTH_AND_DIRECTION_WORDS[:3])
+    state, other = np.array([40.0, 0.3, 0.1]), np.array([60.0, 0.7, 0.2])
+    first = rules.truth(state)
+    again = rules.truth(state.copy())
+    assert again[0] is first[0] and again[1] is first[1]  # the kept values
+    with pytest.raises(ValueError, match="read-only"):
+        first[1][0] = 1.0
+    moved = rules.truth(other)
+    assert not np.array_equal(moved[0], first[0])
+    np.testing.assert_array_equal(rules.truth(state)[0], fuzzy.RuleBase(STRENGTH_AND_DIRECTION_WORDS[:3]).truth(state)[0])
+    assert rules.truth(np.stack([state, other]))[0].shape == (2, 45)  # a batch of the same first row is its own key
+
+
 def test_rule_base_prints_and_plots():
     rules = fuzzy.RuleBase(STRENGTH_AND_DIRECTION_WORDS[:3])
     lines = str(rules).splitlines()
