@@ -3,7 +3,9 @@
    The same loop as PuttSimulator._roll with _roll_sample on the plane (putter/sim.py), with the
    same floating-point operations in the same order, so that its trajectories are bit-identical to
    the Python loop's (tests/test_plane_roll.py). Compile without FMA contraction
-   (-ffp-contract=off) for that. It knows nothing of MuJoCo's structs: it calls mj_step through a
+   (-ffp-contract=off) for that. One difference is left: C's hypot and Python's math.hypot round
+   differently in the last bit for about 0.5 % of arguments. It only decides the cup-zone and
+   in-cup checks, where it could matter only for a distance within 1e-16 m of the threshold. It knows nothing of MuJoCo's structs: it calls mj_step through a
    function pointer, and reads and writes the state through pointers into MjData's arrays that
    Python hands it. MjData's time it cannot see, so it adds up the steps' timesteps itself, as
    mj_step does (Python checks that the two agree). */
