@@ -7,4 +7,4 @@ Optional: without a C compiler the install goes on and the roll runs in Python (
 from setuptools import Extension, setup
 
 setup(ext_modules=[Extension("putter._plane_roll", ["putter/_plane_roll.c"],
-                             extra_compile_args=["-O2", "-ffp-contract=off"], optional=True)])
+                             extra_compile_args=["-O2", "-ffp-contract=off"], libraries=["m"], optional=True)])

@@ -2,13 +2,16 @@
 
    The same loop as PuttSimulator._roll with _roll_sample on the plane (putter/sim.py), with the
    same floating-point operations in the same order, so that its trajectories are bit-identical to
-   the Python loop's (tests/test_plane_roll.py). Compile without FMA contraction
-   (-ffp-contract=off) for that. One difference is left: C's hypot and Python's math.hypot round
-   differently in the last bit for about 0.5 % of arguments. It only decides the cup-zone and
-   in-cup checks, where it could matter only for a distance within 1e-16 m of the threshold. It knows nothing of MuJoCo's structs: it calls mj_step through a
-   function pointer, and reads and writes the state through pointers into MjData's arrays that
-   Python hands it. MjData's time it cannot see, so it adds up the steps' timesteps itself, as
-   mj_step does (Python checks that the two agree). */
+   the Python loop's (tests/test_plane_roll.py). For that it is compiled without FMA contraction
+   (-ffp-contract=off), and both take lengths as sqrt(dx dx + dy dy) (putter.sim._length), as
+   C's hypot and Python's math.hypot round differently in the last bit.
+
+   It knows nothing of MuJoCo's structs: it calls mj_step through a function pointer, and reads
+   and writes the state through pointers into MjData's arrays that Python hands it. MjData's time
+   it cannot see, so it adds up the steps' timesteps itself, as mj_step does (Python checks that
+   the two agree). An mju_error inside mj_step ends the process here (the bindings would raise).
+   Python's ctypes twins of Params and State check their sizes against params_size and
+   state_size, so that a kernel built from an older source is refused. */
 
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -44,6 +47,9 @@ typedef struct {
     double *times, *ball, *arm_pos_out, *arm_quat_out;  /* the samples' rows (putter.sim._Samples) */
     int64_t capacity;
 } State;
+
+/* putter.sim._length. */
+static double length(double dx, double dy) { return sqrt(dx * dx + dy * dy); }
 
 /* TangentPlane.surface: (height, dh/dx, dh/dy) bilinearly interpolated, clamped to the grid. */
 static void surface(const Params *p, double x, double y, double out[3]) {
@@ -93,14 +99,13 @@ static int on_green(const Params *p, double x, double y) {
 int roll_plane(const Params *p, State *s, int64_t *n, int64_t *still, double *time) {
     for (;;) {
         double x = s->qpos[0], y = s->qpos[1];
-        double reach_m = hypot(s->qvel[0], s->qvel[1]) * (double)p->sample_steps * p->timestep_s;
-        if (!(hypot(x - p->hole_x, y - p->hole_y) - reach_m >= p->zone_m)) return ZONE;
+        double reach_m = length(s->qvel[0], s->qvel[1]) * (double)p->sample_steps * p->timestep_s;
+        if (!(length(x - p->hole_x, y - p->hole_y) - reach_m >= p->zone_m)) return ZONE;  /* _clear_of_the_cup_zone */
         if (*n >= s->capacity) return FULL;
         for (int64_t k = 0; k < p->plane_steps; k++) {
-            if (k) {
-                x = s->qpos[0];
-                y = s->qpos[1];
-            }
+            x = s->qpos[0];
+            y = s->qpos[1];
+            if (k && !isfinite(x + y)) return BAD_STATE;  /* no grid cell to place on */
             place(p, s, x, y);
             s->step(s->model, s->data);
             *time += p->plane_timestep_s;
@@ -117,7 +122,7 @@ int roll_plane(const Params *p, State *s, int64_t *n, int64_t *still, double *ti
         y = s->qpos[1];
         z = s->qpos[2];
         if (!isfinite(x + y + z) || z < p->floor_m || z < s->mocap_pos[2]) return BAD_STATE;
-        if (hypot(x - p->hole_x, y - p->hole_y) < p->cup_radius_m && z < p->drop_z) return HOLED;
+        if (length(x - p->hole_x, y - p->hole_y) < p->cup_radius_m && z < p->drop_z) return HOLED;
         if (!on_green(p, x, y)) return OFF_GREEN;
         double vx = s->qvel[0], vy = s->qvel[1], vz = s->qvel[2];
         *still = sqrt(vx * vx + vy * vy + vz * vz) < p->rest_speed_mps ? *still + 1 : 0;
@@ -125,6 +130,9 @@ int roll_plane(const Params *p, State *s, int64_t *n, int64_t *still, double *ti
         if (*time >= p->time_limit_s) return TIMEOUT;
     }
 }
+
+int64_t params_size(void) { return sizeof(Params); }
+int64_t state_size(void) { return sizeof(State); }
 
 /* A module with no Python functions: setuptools builds and places this file as an extension, and
    putter/plane_roll.py loads roll_plane from it with ctypes. */

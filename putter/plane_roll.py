@@ -7,7 +7,10 @@ many samples as the ball stays clear of the cup zone, and hands back why it stop
 loop takes the samples near the cup and the heightfield roll.
 
 `pip install -e .` builds the kernel (setup.py, optional: without a C compiler the install goes
-on, `KERNEL` is None, and the simulator rolls in Python, about a fifth slower per putt).
+on, `KERNEL` is None, and the simulator rolls in Python: the same results, a putt about a
+third slower). Limits: the plane's grids, the green's mask and the hole are handed over when the
+simulator is built; an mju_error inside the kernel's mj_step ends the process, where the
+bindings would raise; no Python MuJoCo callbacks may be installed (the kernel holds the GIL).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import enum
 import glob
 import importlib.util
 import os
+import weakref
 
 import mujoco
 import numpy as np
@@ -66,7 +70,14 @@ def _load():
     libraries = glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*"))
     if spec is None or spec.origin is None or not libraries:
         return None
-    roll = ctypes.CDLL(spec.origin).roll_plane
+    kernel = ctypes.CDLL(spec.origin)
+    for name, twin in (("params_size", _Params), ("state_size", _State)):
+        size = getattr(kernel, name)
+        size.restype = ctypes.c_int64
+        if size() != ctypes.sizeof(twin):
+            raise ImportError(f"{spec.origin}: built from another putter/_plane_roll.c ({name} {size()} bytes, "
+                              f"not {ctypes.sizeof(twin)}); rebuild it with pip install -e .")
+    roll = kernel.roll_plane
     roll.argtypes = [ctypes.POINTER(_Params), ctypes.POINTER(_State), ctypes.POINTER(_I64),
                      ctypes.POINTER(_I64), ctypes.POINTER(_D)]
     roll.restype = ctypes.c_int
@@ -85,7 +96,7 @@ class CompiledPlaneRoll:
         if KERNEL is None:
             raise RuntimeError("putter._plane_roll was not built (pip install -e . needs a C compiler)")
         self._roll, mj_step = KERNEL
-        self._sim = sim
+        self._sim = weakref.proxy(sim)  # the simulator holds this
         s, d, plane, on_green = sim.scene, sim.data, sim.scene.plane, sim._on_green
         grids, (x0, y0), (cell_x, cell_y), (last_row, last_col) = plane.layout()
         mask, mask_scale, size = on_green.layout()
@@ -129,6 +140,8 @@ class CompiledPlaneRoll:
             stop = Stop(self._roll(p, st, self._count, self._still, self._time))
             samples.count = self._count.value
             samples.steps["plane"] += (samples.count - before) * p.plane_steps
+            if stop is Stop.WARNED:
+                return stop, self._still.value  # MuJoCo may have reset the data, and its time
             if self._time.value != sim.data.time:
                 raise RuntimeError(f"the plane roll's time {self._time.value!r} s is not MuJoCo's {sim.data.time!r} s")
             if stop is not Stop.FULL:

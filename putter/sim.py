@@ -88,6 +88,12 @@ class PuttResult:
         }
 
 
+def _length(dx: float, dy: float) -> float:
+    """|(dx, dy)| for the roll's checks, as putter/_plane_roll.c computes it: C's hypot and Python's
+    math.hypot round differently in the last bit, a correctly rounded sqrt does not."""
+    return math.sqrt(dx * dx + dy * dy)
+
+
 def bearing_deg(vector_xy) -> float:
     """Bearing of a green-plane vector: 0 deg = +x (most right), 90 deg = +y (straight up the green)."""
     return math.degrees(math.atan2(vector_xy[1], vector_xy[0]))
@@ -318,15 +324,16 @@ class PuttSimulator:
         still, reason = 0, None
         try:
             while reason is None:
-                if self._compiled_roll is not None:
+                if self._compiled_roll is not None and self._clear_of_the_cup_zone():
                     if not self._on_plane:
-                        self._roll_on_plane(True)  # the kernel's first check hands a ball in the cup zone back
+                        self._roll_on_plane(True)
                     stop, still = self._compiled_roll.run(samples, still, rest_samples)
                     if stop in _KERNEL_STOPS:
                         reason = _KERNEL_STOPS[stop]
                         break
                     if stop is Stop.WARNED:
-                        self._check_health()
+                        self._check_health()  # raises its SimulationError
+                        raise RuntimeError("the compiled roll saw a MuJoCo warning that _check_health did not")
                     if stop is Stop.BAD_STATE:
                         self._stop_after_sample(still, rest_samples)  # raises its SimulationError
                         raise RuntimeError("the compiled roll and _stop_after_sample disagree on a bad state")
@@ -385,17 +392,13 @@ class PuttSimulator:
         otherwise; `steps` counts the steps per phase. Raises SimulationError when MuJoCo warned."""
         m, d, s = self.model, self.data, self.scene
         if s.plane is not None:
-            x, y = self._ball_qpos[:2].tolist()
-            vx, vy = self._ball_qvel[:2].tolist()
-            reach_m = math.hypot(vx, vy) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
-            on_plane = math.hypot(x - self._hole[0], y - self._hole[1]) - reach_m >= s.cup_zone_radius_m
+            on_plane = self._clear_of_the_cup_zone()
             if on_plane != self._on_plane:
                 self._roll_on_plane(on_plane)
             if on_plane:
                 place, plane_pos, plane_quat = s.plane.place, self._plane_pos, self._plane_quat
-                for step in range(self._plane_steps):
-                    if step:
-                        x, y = self._ball_qpos[:2].tolist()
+                for _ in range(self._plane_steps):
+                    x, y = self._ball_qpos[:2].tolist()
                     place(plane_pos, plane_quat, x, y)
                     mujoco.mj_step(m, d)
                 steps["plane"] += self._plane_steps
@@ -404,6 +407,15 @@ class PuttSimulator:
         mujoco.mj_step(m, d, SAMPLE_STEPS)
         steps["roll"] += SAMPLE_STEPS
         self._check_health()
+
+    def _clear_of_the_cup_zone(self) -> bool:
+        """The ball cannot come within the scene's cup_zone_radius_m of the hole in the next sample
+        (at its speed now): that sample can roll on the tangent plane."""
+        s = self.scene
+        x, y = self._ball_qpos[:2].tolist()
+        vx, vy = self._ball_qvel[:2].tolist()
+        reach_m = _length(vx, vy) * SAMPLE_STEPS * s.timestep_s  # how far the ball gets in this sample
+        return _length(x - self._hole[0], y - self._hole[1]) - reach_m >= s.cup_zone_radius_m
 
     def _roll_on_plane(self, on: bool) -> None:
         """Switch the roll onto the tangent plane (its integrator and timestep) or back onto the
@@ -416,7 +428,7 @@ class PuttSimulator:
 
     def _in_cup(self, x: float, y: float, z: float) -> bool:
         """Dropped: inside the cup's radius and the ball's centre a diameter below the rim."""
-        return (math.hypot(x - self._hole[0], y - self._hole[1]) < CUP_RADIUS_M
+        return (_length(x - self._hole[0], y - self._hole[1]) < CUP_RADIUS_M
                 and z < self.scene.rim_height_m - BALL_DIAMETER_M)
 
 

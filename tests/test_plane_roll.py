@@ -1,19 +1,22 @@
 """The compiled tangent-plane roll (putter/_plane_roll.c) against the Python loop it replaces."""
 
+import ctypes
 import dataclasses
 
 import numpy as np
 import pytest
 
+from conftest import flat_green
 from putter import plane_roll
 from putter.experiments import random_green_for
 from putter.greens import load_green, resolve_green
-from putter.sim import PuttSimulator, StopReason, _Samples
+from putter.sim import PuttSimulator, SimulationError, StopReason, _Samples, bearing_deg
+
+needs_kernel = pytest.mark.skipif(plane_roll.KERNEL is None, reason="putter._plane_roll was not built")
 
 
 def _bearing_deg(green) -> float:
-    to_hole = np.subtract(green.hole_m, green.start_m)
-    return float(np.degrees(np.arctan2(to_hole[1], to_hole[0])))
+    return bearing_deg(np.subtract(green.hole_m, green.start_m))
 
 
 def _assert_same(compiled, python):
@@ -30,6 +33,7 @@ def test_the_kernel_is_built():
     assert plane_roll.KERNEL is not None
 
 
+@needs_kernel
 @pytest.mark.parametrize("green_name, swings", [
     ("random_41", (1.0, 1.6, 2.2, 3.5)),  # a hill: rests short, long, and off the far edge
     ("two_hills_curved", (1.2, 1.8, 3.0)),  # a curved outline: the on-green mask
@@ -50,6 +54,7 @@ def test_compiled_roll_is_bit_identical_to_the_python_loop(green_name, swings):
     assert {StopReason.AT_REST, StopReason.OFF_GREEN} <= reasons
 
 
+@needs_kernel
 def test_a_holed_putt_crosses_the_cup_zone_the_same_way(short_flat_sim):
     python = PuttSimulator(short_flat_sim.green, compiled_roll=False)
     a, b = short_flat_sim.putt(1.1, 90.0), python.putt(1.1, 90.0)
@@ -58,6 +63,7 @@ def test_a_holed_putt_crosses_the_cup_zone_the_same_way(short_flat_sim):
     _assert_same(a, b)
 
 
+@needs_kernel
 def test_full_sample_arrays_grow_and_lose_nothing(short_flat_sim):
     """The kernel stops when the samples' arrays are full; they grow and it goes on."""
     sim, command = short_flat_sim, (1.6, 92.0)
@@ -68,3 +74,25 @@ def test_full_sample_arrays_grow_and_lose_nothing(short_flat_sim):
     result = sim._roll(samples, *command)
     assert samples.capacity >= len(result.times_s) > 8 * 16
     _assert_same(result, expected)
+
+
+@needs_kernel
+def test_a_warning_in_the_kernel_raises_the_simulation_error(monkeypatch):
+    stops = []
+    run = plane_roll.CompiledPlaneRoll.run
+    monkeypatch.setattr(plane_roll.CompiledPlaneRoll, "run", lambda self, *args: stops.append(run(self, *args)) or stops[-1])
+    sim = PuttSimulator(flat_green())
+    sim.model.opt.gravity[:] = [0.0, 0.0, -1e12]  # the ball's acceleration overflows on the plane
+    with pytest.raises(SimulationError, match="diverged"):
+        sim.release((1.0, 5.0), (0.0, 0.3))  # far from the hole: on the plane, in the kernel
+    assert stops[-1][0] is plane_roll.Stop.WARNED
+    assert sim.scene.model.geom_contype[sim.scene.plane_geom] == 0  # switched back to the heightfield
+
+
+@needs_kernel
+def test_a_kernel_built_from_other_structs_is_refused(monkeypatch):
+    class LongerParams(ctypes.Structure):
+        _fields_ = [*plane_roll._Params._fields_, ("extra", ctypes.c_double)]
+    monkeypatch.setattr(plane_roll, "_Params", LongerParams)
+    with pytest.raises(ImportError, match="rebuild it with pip install -e ."):
+        plane_roll._load()
