@@ -204,3 +204,37 @@ def test_no_first_putt_plan_without_launches_or_on_a_green_already_putted(held_p
     held_planner.launches.add(Launch(2.0, 90.0, 0.2, 0.0, 1.2, 0.0))
     held_planner.situation = [30.0, 0.5, 0.0, 90.0, 0.0]
     assert held_planner.first_putt([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0, **geometry) is None  # putted on
+
+
+def test_with_no_slow_pass_the_planner_plans_a_fast_centred_one(held_planner, monkeypatch):
+    """A crest just before the hole (a synthetic model): a swing below e^0.7 stops short (1 m),
+    and every one that clears it passes 1.2 m or more beyond the aim, past the slow window's 0.6 m.
+    The planner then plans for the fast target: a pass within FAST_SIDE_M of the centre and at most
+    FAST_SPEED_MPS (1.4 m/s, 1.56 m of roll beyond the aim at c = 0.5 m/s²). Without the fast
+    target it has no plan."""
+    import types
+
+    from controllers import roll_planner
+    from controllers.roll_model import Launch
+    from controllers.roll_planner import PuttPath
+
+    def misses(log_swing, yaw):
+        log_swing, yaw = np.asarray(log_swing, float), np.asarray(yaw, float)
+        return np.where(log_swing < 0.7, -1.0, 1.2 + 4.0 * (log_swing - 0.7)), -0.5 * (yaw - 100.0)
+
+    planner = held_planner
+    planner._misses = misses
+    planner.field, planner.frame = types.SimpleNamespace(decel_mps2=0.5), ([0.0, 0.0], [0.0, 3.0], 10.0)
+    planner.launches.add(Launch(2.0, 90.0, 0.2, 0.0, 1.2, 0.0))
+    # the last putt: straight through the hole at 1.6 m/s (too fast to hold), where the model says
+    # so too (strength 1.6² / 2c - 0.4 = 2.16 m at log swing 0.94, side 0 at yaw 100): no bias
+    times = np.arange(0.0, 3.0, 0.01)
+    path = PuttPath(times_s=times, xy_m=np.stack([np.zeros_like(times), 1.6 * times], axis=1),
+                    quats_wxyz=np.tile([1.0, 0.0, 0.0, 0.0], (len(times), 1)), hole_xy_m=(0.0, 3.0),
+                    stimp_ft=10.0, ball_radius_m=RADIUS_M)
+    swing, yaw = planner.plan(math.exp(0.94), 100.0, path)
+    assert 0.7 <= math.log(swing) <= 0.7 + (1.56 - 1.2) / 4.0  # cleared the crest, inside the fast window
+    assert abs(misses(math.log(swing), yaw)[1]) <= roll_planner.FAST_SIDE_M
+    monkeypatch.setattr(roll_planner, "FAST_SPEED_MPS", 1.0)  # 0.6 m beyond the aim: no wider window
+    planner.passes.clear()
+    assert planner.plan(math.exp(0.94), 100.0, path) is None
