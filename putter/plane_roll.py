@@ -60,7 +60,11 @@ class _State(ctypes.Structure):
                 ("times", _P), ("ball", _P), ("arm_pos_out", _P), ("arm_quat_out", _P), ("capacity", _I64)]
 
 
-def _address(array: np.ndarray) -> int:
+def _address(array: np.ndarray, dtype=np.float64) -> int:
+    """Where `array`'s data starts, for the kernel, which reads it as contiguous `dtype`."""
+    if array.dtype != dtype or not array.flags.c_contiguous:
+        raise ValueError(f"the plane roll needs contiguous {np.dtype(dtype)} arrays, not {array.dtype} "
+                         f"with strides {array.strides}")
     return array.__array_interface__["data"][0]
 
 
@@ -108,7 +112,7 @@ class CompiledPlaneRoll:
         p.x0, p.y0, p.cell_x, p.cell_y = x0, y0, cell_x, cell_y
         if mask is not None:
             self._keep.append(np.ascontiguousarray(mask, np.uint8))
-            p.mask, p.mask_cols = _address(self._keep[-1]), mask.shape[1]
+            p.mask, p.mask_cols = _address(self._keep[-1], np.uint8), mask.shape[1]
             p.mask_scale_x, p.mask_scale_y = mask_scale
         p.size_x, p.size_y = size
         p.hole_x, p.hole_y = sim._hole
@@ -119,7 +123,10 @@ class CompiledPlaneRoll:
         st.qpos, st.qvel = _address(sim._ball_qpos), _address(sim._ball_qvel)
         st.mocap_pos, st.mocap_quat = _address(sim._plane_pos), _address(sim._plane_quat)
         warnings = d.warning.number
-        st.warnings, st.warning_stride, st.nwarnings = _address(warnings), warnings.strides[0] // 4, len(warnings)
+        if warnings.dtype != np.int32:
+            raise ValueError(f"MjData.warning.number is {warnings.dtype}; the plane roll reads int32")
+        st.warnings = warnings.__array_interface__["data"][0]  # a field of MjData's warning structs: strided
+        st.warning_stride, st.nwarnings = warnings.strides[0] // warnings.itemsize, len(warnings)
         st.arm_pos, st.arm_quat = (_address(view) for view in sim._arm_views)
         self._count, self._still, self._time = _I64(), _I64(), _D()
 
