@@ -34,7 +34,7 @@ class Stop(enum.IntEnum):
     ZONE = 1  # the ball could reach the cup zone in the next sample: that sample is on the heightfields
     FULL = 2  # the samples' arrays are full
     WARNED = 3  # MuJoCo warned in the last sample's steps (not recorded)
-    BAD_STATE = 4  # one of the roll's SimulationError checks fails on the last sample
+    BAD_STATE = 4  # one of the roll's SimulationError checks fails on the state left (recorded or not)
     HOLED = 5
     OFF_GREEN = 6
     AT_REST = 7
