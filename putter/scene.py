@@ -163,15 +163,28 @@ class Scene:
         return float(self.green.height_at(np.asarray(xy, float))) + BALL_RADIUS_M
 
 
-def _add_crossed_twin(spec: mujoco.MjSpec, green_geom, normalised: np.ndarray) -> None:
-    """Add the same surface as a heightfield turned +90 deg about z: twin[r, c] = heights[c, ncol-1-r]."""
+def _elevations_file(hfield, file_name: str, normalised: np.ndarray) -> bytes:
+    """Point `hfield` at a MuJoCo heightfield file of `normalised` (rows along y, min 0 and max 1,
+    or all 0) and return the file's bytes, for the spec's assets: int32 rows and columns, then the
+    float32 elevations. MuJoCo rescales a file's elevations to 0-1, which leaves these as they
+    are; the spec's `userdata` would take the same values, but converts them one by one (10 ms
+    for a 5 x 7 m green)."""
+    hfield.nrow = hfield.ncol = 0  # from the file
+    hfield.userdata = []
+    hfield.file = file_name
+    return np.array(normalised.shape, np.int32).tobytes() + normalised.astype(np.float32).tobytes()
+
+
+def _add_crossed_twin(spec: mujoco.MjSpec, green_geom, normalised: np.ndarray) -> bytes:
+    """Add the same surface as a heightfield turned +90 deg about z: twin[r, c] = heights[c, ncol-1-r].
+    Returns its elevation file's bytes."""
     size = spec.hfield("green").size
-    spec.add_hfield(name="green_crossed", nrow=normalised.shape[1], ncol=normalised.shape[0],
-                    size=[size[1], size[0], size[2], size[3]], userdata=normalised.T[::-1, :].ravel())
+    twin = spec.add_hfield(name="green_crossed", size=[size[1], size[0], size[2], size[3]])
     spec.worldbody.add_geom(
         name="green_crossed", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="green_crossed",
         pos=green_geom.pos, quat=[np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)], rgba=[0, 0, 0, 0],
         condim=green_geom.condim, friction=green_geom.friction, solref=green_geom.solref)
+    return _elevations_file(twin, "green_crossed.bin", np.ascontiguousarray(normalised.T[::-1, :]))
 
 
 def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
@@ -186,14 +199,14 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
 
     spec = mujoco.MjSpec.from_file(str(SCENE_XML))
     hfield = spec.hfield("green")
-    hfield.nrow, hfield.ncol = heights.shape
     hfield.size = [(x_m[-1] - x_m[0]) / 2, (y_m[-1] - y_m[0]) / 2, span_m, HFIELD_BASE_M]
     normalised = (heights - low_m) / span_m
-    hfield.userdata = normalised.ravel()
+    assets = {"green.bin": _elevations_file(hfield, "green.bin", normalised)}
     green_geom = spec.geom("green")
     green_geom.pos = [(x_m[0] + x_m[-1]) / 2, (y_m[0] + y_m[-1]) / 2, low_m]
     if settings.crossed_hfield:
-        _add_crossed_twin(spec, green_geom, normalised)
+        assets["green_crossed.bin"] = _add_crossed_twin(spec, green_geom, normalised)
+    spec.assets = assets
 
     mu_roll = rolling_friction_for_stimp(green.stimp_ft, settings.roll_contact)
     for name in ("ball", *(g.name for g in spec.geoms if g.type == mujoco.mjtGeom.mjGEOM_HFIELD)):
