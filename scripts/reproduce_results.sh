@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every experiment behind docs/RESULTS.md "The integrated agent and the thesis's experiments",
 # with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped
-# when run again; the results go to runs/NAME/. On the shared 2-core machine they took about 2
-# hours in all.
+# when run again; the results go to runs/NAME/. On the 2-core machine they take about 12 minutes
+# in all (session 8; the heightfield roll of sessions 1-6 took about 2 hours).
 # Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
 workers="${1:-2}"
@@ -11,6 +11,8 @@ run table5 --runs 500 --out runs/table5
 run generalize --runs 200 --out runs/generalize
 run generalize --preset general --runs 200 --out runs/generalize_general
 run table6 --runs 500 --episodes 1 --out runs/table6
+run table5 --runs 500 --first-seed 500 --episodes 1 --out runs/table5_seeds500
+run table6 --runs 500 --first-seed 500 --episodes 1 --out runs/table6_seeds500
 run one_by_one --runs 50 --episodes 5 --out runs/one_by_one
 run transfer --runs 20 --episodes 5 --max-putts 300 --out runs/transfer
 run table5 --preset tuned --runs 200 --episodes 1 --out runs/tuned
