@@ -63,11 +63,13 @@ def test_a_holed_putt_crosses_the_cup_zone_the_same_way(short_flat_sim):
     _assert_same(a, b)
 
 
-@needs_kernel
-def test_full_sample_arrays_grow_and_lose_nothing(short_flat_sim):
-    """The kernel stops when the samples' arrays are full; they grow and it goes on."""
-    sim, command = short_flat_sim, (1.6, 92.0)
-    expected = sim.putt(*command)
+@pytest.mark.parametrize("compiled", [pytest.param(True, marks=needs_kernel), False])
+def test_full_sample_arrays_grow_and_lose_nothing(short_flat_sim, compiled):
+    """The kernel stops when the samples' arrays are full, and the Python loop's take() finds
+    them full; they grow and the roll goes on."""
+    command = (1.6, 92.0)
+    expected = short_flat_sim.putt(*command)
+    sim = PuttSimulator(short_flat_sim.green, compiled_roll=compiled)
     sim._reset(*command)
     samples = _Samples(sim, capacity=8)
     sim._swing(samples)
