@@ -462,8 +462,7 @@ class _Samples:
     grow as needed (the compiled plane roll writes its rows into them too)."""
 
     def __init__(self, sim: PuttSimulator, capacity: int = 1024):
-        d = sim.data
-        self._data, self._views = d, (d.qpos[sim.scene.ball_qpos], *sim._arm_views)
+        self._data, self._views = sim.data, (sim._ball_qpos, *sim._arm_views)
         arm_bodies = len(sim._arm_bodies)
         self._arrays = (np.empty(capacity), np.empty((capacity, 7)), np.empty((capacity, arm_bodies, 3)),
                         np.empty((capacity, arm_bodies, 4)))
