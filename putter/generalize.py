@@ -31,8 +31,13 @@ HELDOUT_SEED_BASE = 20_000
 BINS_M = ((0.0, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, float("inf")))
 # The putt lengths drawn for each bin: no putt under 0.3 m; none over 7.5 m fits a 5 x 7 m green well.
 DRAW_LENGTHS_M = ((0.3, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 7.5))
-# PGA Tour make rates, the human anchor for each bin: 3 ft, 10 ft, 20 ft and 30 ft putts.
-PGA_MAKE_RATE = (0.96, 0.40, 0.15, 0.07)
+FOOT_M = 0.3048
+# Mark Broadie's PGA Tour make rates (ShotLink) by putt length: (feet, share holed). 0 ft is a ball at
+# the hole; between the points the rate is interpolated linearly, and beyond 60 ft held at 2 %.
+TOUR_MAKE_RATE_BY_FT = ((0.0, 1.0), (2.0, 0.99), (3.0, 0.96), (4.0, 0.88), (5.0, 0.77), (10.0, 0.40),
+                        (15.0, 0.23), (20.0, 0.15), (30.0, 0.07), (40.0, 0.04), (50.0, 0.03), (60.0, 0.02))
+# The issue's human anchor for each bin: the tour's rate at 3 ft, 10 ft, 20 ft and 30 ft.
+PGA_ANCHOR_FT = (3.0, 10.0, 20.0, 30.0)
 HELDOUT_COLUMNS = ("seed", "putt_length_m", "first_putt_holed", "putts_to_hole", "holed")
 
 
@@ -68,16 +73,29 @@ def evaluate(preset_name: str, trained: Path, index: int, max_putts: int, seed: 
             "putts_to_hole": result.first_episode_putts, "holed": int(holed)}
 
 
+def tour_make_rate(length_m: float) -> float:
+    """The PGA Tour's share of putts of this length holed (TOUR_MAKE_RATE_BY_FT)."""
+    feet, rates = zip(*TOUR_MAKE_RATE_BY_FT)
+    return float(np.interp(length_m / FOOT_M, feet, rates))
+
+
+PGA_MAKE_RATE = tuple(tour_make_rate(ft * FOOT_M) for ft in PGA_ANCHOR_FT)
+
+
 def summarise_bins(rows: list[dict]) -> list[dict]:
+    """Per bin: the first-putt rate, the putts to hole, the issue's tour anchor, and the tour's rate
+    at the bin's own putt lengths (the mean of tour_make_rate over its greens)."""
     table = []
     for (low, high), pga in zip(BINS_M, PGA_MAKE_RATE):
         inside = [r for r in rows if low <= float(r["putt_length_m"]) < high]
+        tour_here = [tour_make_rate(float(r["putt_length_m"])) for r in inside]
         holed = [int(r["putts_to_hole"]) for r in inside if r["holed"] == "1"]
         table.append({"bin_m": f"{low:g}-{high:g}", "greens": len(inside),
                       "first_putt_rate": round(statistics.fmean(int(r["first_putt_holed"]) for r in inside), 3)
                       if inside else None,
                       "mean_putts_to_hole": round(statistics.fmean(holed), 2) if holed else None,
-                      "never_holed": len(inside) - len(holed), "pga_make_rate": pga})
+                      "never_holed": len(inside) - len(holed), "pga_make_rate": round(pga, 3),
+                      "pga_rate_at_these_lengths": round(statistics.fmean(tour_here), 3) if inside else None})
     return table
 
 
@@ -117,10 +135,16 @@ def run_generalize(*, preset_name: str, heldout: int, workers: int, out: Path, t
 
 
 def format_bins(table: list[dict]) -> str:
-    lines = [f"{'putt length':>12s}{'greens':>8s}{'1st-putt holed':>16s}{'PGA Tour':>10s}{'putts to hole':>15s}"]
+    """The bins as a table; "PGA Tour" is the issue's anchor (3, 10, 20, 30 ft), "same lengths" the
+    tour's rate at the held-out putts' own lengths."""
+    def percent(share, digits):
+        return "-" if share is None else f"{share * 100:.{digits}f} %"
+
+    lines = [f"{'putt length':>12s}{'greens':>8s}{'1st-putt holed':>16s}{'PGA Tour':>10s}{'same lengths':>14s}"
+             f"{'putts to hole':>15s}"]
     for row in table:
-        rate = "-" if row["first_putt_rate"] is None else f"{row['first_putt_rate'] * 100:.1f} %"
         putts = "-" if row["mean_putts_to_hole"] is None else f"{row['mean_putts_to_hole']:.2f}"
-        lines.append(f"{row['bin_m'] + ' m':>12s}{row['greens']:8d}{rate:>16s}{row['pga_make_rate'] * 100:>9.0f}%"
+        lines.append(f"{row['bin_m'] + ' m':>12s}{row['greens']:8d}{percent(row['first_putt_rate'], 1):>16s}"
+                     f"{percent(row['pga_make_rate'], 0):>10s}{percent(row['pga_rate_at_these_lengths'], 1):>14s}"
                      f"{putts:>15s}")
     return "\n".join(lines)

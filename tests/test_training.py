@@ -148,6 +148,26 @@ def test_generalize_measures_held_out_greens_by_putt_length(tmp_path):
     assert again == table  # resumed: nothing redone, same numbers
 
 
+def test_tour_make_rates_are_broadies_and_each_bin_gets_its_own_putt_lengths():
+    from putter.generalize import FOOT_M, PGA_MAKE_RATE, format_bins, summarise_bins, tour_make_rate
+
+    assert PGA_MAKE_RATE == pytest.approx((0.96, 0.40, 0.15, 0.07))  # the issue's anchors: 3, 10, 20, 30 ft
+    assert tour_make_rate(4.5 * FOOT_M) == pytest.approx(0.825)  # halfway from 88 % at 4 ft to 77 % at 5 ft
+    assert tour_make_rate(7.5 * FOOT_M) == pytest.approx(0.585)  # halfway from 77 % at 5 ft to 40 % at 10 ft
+    assert tour_make_rate(100 * FOOT_M) == pytest.approx(0.02)
+    rows = [{"seed": "0", "putt_length_m": str(3 * FOOT_M), "first_putt_holed": "1", "putts_to_hole": "1",
+             "holed": "1"},
+            {"seed": "4", "putt_length_m": str(4 * FOOT_M), "first_putt_holed": "0", "putts_to_hole": "3",
+             "holed": "1"}]
+    short, second, *_ = summarise_bins(rows)
+    assert short["greens"] == 2 and short["first_putt_rate"] == 0.5 and short["mean_putts_to_hole"] == 2.0
+    assert short["pga_make_rate"] == 0.96
+    assert short["pga_rate_at_these_lengths"] == pytest.approx((0.96 + 0.88) / 2)
+    assert second["greens"] == 0 and second["pga_rate_at_these_lengths"] is None
+    assert format_bins(summarise_bins(rows)).splitlines()[1].split() == ["0-1.5", "m", "2", "50.0", "%", "96", "%",
+                                                                        "92.0", "%", "2.00"]
+
+
 @pytest.mark.parametrize("seed", [21, 145, 198])
 def test_tuned_planner_holes_crested_hills_that_the_per_part_correction_circles(seed):
     """Three greens with a crested 0.2-0.27 m hill, where the bracketed per-part correction alone
