@@ -56,6 +56,7 @@ TURNED_BACK_M = 0.05  # a ball whose furthest reach is this far beyond where it 
 STATE_VERSION = 1
 GRASS_STIMP_FT = (13.0, 7.0)  # s2 = 0 and 1 (putter.observations' FAST_ and SLOW_STIMP_FT)
 CORRIDOR_HALF_WIDTH_M = 1.0  # s5 = +1 (putter.observations.observe's corridor_half_width_m)
+FULL_TURN_DEG = 360.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,6 +75,8 @@ class AgentPart:
     def __init__(self, name: str, config: PartConfig, fql_config, command_limits: tuple[float, float]):
         self.name = name
         self.command_limits = (float(command_limits[0]), float(command_limits[1]))
+        # The yaw is a heading: on an actuator that turns a full circle every heading has a command in range.
+        self._heading = name == "direction" and self.command_limits[1] - self.command_limits[0] >= FULL_TURN_DEG
         rule_base = RuleBase(PART_VARIABLES[name])
         self.fql = FuzzyQLearner(rule_base, self._local_actions(rule_base, config),
                                  learning_rate=fql_config.learning_rate, discount=fql_config.discount,
@@ -113,6 +116,14 @@ class AgentPart:
     def part_states(self, states: np.ndarray) -> np.ndarray:
         return states[self._state_index]
 
+    def in_range(self, command: float) -> float:
+        """The actuator command for `command`: a heading outside the yaw's limits becomes the same heading
+        inside them (-200 deg -> 160 deg on a -180..180 deg yaw); anything else is clipped to the limits."""
+        low, high = self.command_limits
+        if self._heading and not low <= command <= high:
+            return float(low + (command - low) % FULL_TURN_DEG)
+        return float(np.clip(command, low, high))
+
     def _anfis_input(self, decision: float, states: np.ndarray) -> np.ndarray:
         """The decision and the context states, each scaled from its range to [0, 1]."""
         context = (states[self._context_index] - self._context_low) / self._context_span
@@ -125,7 +136,7 @@ class AgentPart:
         else:
             self._last_input = self._anfis_input(decision, states)
             raw = self._command_low + self._command_span * float(self.anfis.predict(self._last_input))
-        command = float(np.clip(raw, *self.command_limits))
+        command = self.in_range(raw)
         self.last_decision = PartDecision(float(decision), float(info["q"]), command, info["alpha_norm"])
         return self.last_decision
 
@@ -133,7 +144,7 @@ class AgentPart:
         """FQL TD step on the part's reward (Eq. 2.10); ANFIS online step toward the desired command."""
         self.fql.update(reward, self.part_states(states), terminal)
         if self.anfis is not None:
-            target = (float(np.clip(desired_command, *self.command_limits)) - self._command_low) / self._command_span
+            target = (self.in_range(desired_command) - self._command_low) / self._command_span
             if self._covariance_reset:
                 self.anfis.reset_covariance()
             self.anfis.partial_fit(self._last_input, target)
@@ -320,6 +331,7 @@ class PuttingAgent:
             planned = self.planner.plan(swing, yaw, path)
             if planned is not None:
                 desired = {"strength": planned[0], "direction": planned[1]}
+        desired = {name: self.parts[name].in_range(command) for name, command in desired.items()}
         for name, part in self.parts.items():
             part.learn(rewards[name], states, stop_reason == "holed", desired[name])
         return desired

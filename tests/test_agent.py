@@ -147,6 +147,31 @@ def test_miss_from_picks_where_the_miss_is_read(tmp_path, miss_from, expected_sw
     assert desired["direction"] == pytest.approx(aim - (10.0 if miss_from == "rest" else 2.0))
 
 
+def test_a_heading_past_the_yaw_limit_is_the_same_heading_inside_it():
+    parts = agent().parts
+    assert [parts["direction"].in_range(yaw) for yaw in (-200.0, 190.0, 180.0, -180.0, 37.5, 555.0)] == \
+        [160.0, -170.0, 180.0, -180.0, 37.5, -165.0]
+    assert parts["strength"].in_range(7.0) == 5.0 and parts["strength"].in_range(-1.0) == 0.1  # swing: clipped
+    half_turn = PuttingAgent(load_preset("thesis_1x1"), np.random.default_rng(0),
+                             command_limits={"strength": (0.1, 5.0), "direction": (-90.0, 90.0)})
+    assert half_turn.parts["direction"].in_range(-100.0) == -90.0  # a yaw that cannot turn round is clipped
+
+
+def test_a_correction_across_the_yaw_seam_turns_the_putter_the_right_way():
+    """Hole at 175 deg; the ball went 15 deg right of it, so aim 15 deg left: 190 deg, which the
+    -180..180 deg yaw reaches as -170 deg. Clipping it to 180 deg would have turned the putter
+    only 5 deg, and a putter at the limit would never turn again (seeds 44, 175 and 200 of
+    Table 6 stayed at -180 deg for 1000 putts)."""
+    learner = agent("thesis_1x1")
+    state = TABLE3_STATE.copy()
+    state[3] = 175.0
+    assert learner.act(state)["direction"].command == pytest.approx(175.0)
+    desired = learner.learn(state, rewards={"strength": -1.0, "direction": -1.0}, stop_reason="at_rest",
+                            putt_length_m=4.0, rolled_along_m=4.2, miss_bearing_deg=-15.0)
+    assert desired["direction"] == pytest.approx(-170.0)
+    assert learner.act(state, explore=False)["direction"].command == pytest.approx(-170.0, abs=0.5)
+
+
 def test_context_inputs_let_one_map_hold_two_greens():
     """`general` feeds grass and hill to the strength ANFIS: it starts as the flat prior everywhere,
     and what it learns on a slow green moves the command on a fast green much less."""
