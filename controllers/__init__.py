@@ -1,1 +1,1 @@
-"""controllers: the brain (fuzzy sets, FQL, ANFIS, the putting agent). Imports numpy only, never putter/."""
+"""controllers: the brain (fuzzy sets, FQL, ANFIS, the putting agent). Imports numpy (matplotlib only to plot), never putter/."""

@@ -36,7 +36,8 @@ class ANFIS:
     """`ANFIS(n_inputs, n_mfs, input_ranges)`: n_mfs bells per input (int or one per input) spread evenly.
 
     mode selects the learning variant of §2.2.4-B: "hybrid" (LSE/RLS consequents + GD premises),
-    "gd" (GD on all), "lse_then_gd" (one LSE pass, then GD on all), "lse" (sequential LSE on all,
+    "gd" (GD on all), "lse_then_gd" (one LSE pass, then GD on all; in `fit` only, online it is
+    "gd"), "lse" (sequential LSE on all,
     premises linearised: an extended Kalman filter). `learning_rate` is the GD rate of `partial_fit`,
     `forgetting` the RLS factor lambda (Eq. 3.3), `s0` the initial covariance S0 = s0 I.
     """
@@ -163,7 +164,8 @@ class ANFIS:
         length step_size along the gradient (Jang's normalised step). The step grows by
         step_increase after 4 decreases in a row and shrinks by step_decrease after two up-down
         alternations. Stops at error_goal. Keeps the parameters of the epoch with the lowest checking
-        RMSE (training RMSE without validation_data). Afterwards S is the RLS covariance of the data.
+        RMSE (training RMSE without validation_data). Afterwards S is the RLS covariance of the data
+        (except in "lse", whose S is that of its sequential pass).
         """
         X, y = self._batch(X, y)
         epochs = positive_int("epochs", epochs)

@@ -101,7 +101,7 @@ class FuzzyQLearner:
                 "epsilon": self.epsilon, "epsilon_decay": self.epsilon_decay, "trace_decay": self.trace_decay}
 
     def load_state_dict(self, state):
-        """Restore q, traces and epsilon from `state` (rule base and actions must match)."""
+        """Restore q, traces and epsilon from `state`; its actions must equal this learner's."""
         shape = self.actions.shape
         persistence.check_state(state, {"actions": shape, "q": shape, "traces": shape, "epsilon": None})
         if not np.array_equal(state["actions"], self.actions):

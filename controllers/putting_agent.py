@@ -374,5 +374,5 @@ class PuttingAgent:
         persistence.save_state(path, self.state_dict(), kind=self.KIND)
 
     def load(self, path) -> None:
-        """Load learned q-values, ANFIS parameters and the random state saved by `save`."""
+        """Load what `save` wrote: q-values, ANFIS parameters, the correctors' and the planner's memory, and the random state."""
         self.load_state_dict(persistence.load_state(path, kind=self.KIND))

@@ -23,6 +23,7 @@ import numpy as np
 from controllers.presets import load_preset
 from putter.experiments import train_on
 from putter.green_maker import make_random_green
+from putter.rules import FOOT_M
 from putter.sim import PuttSimulator
 from putter.training import make_agent
 
@@ -31,7 +32,6 @@ HELDOUT_SEED_BASE = 20_000
 BINS_M = ((0.0, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, float("inf")))
 # The putt lengths drawn for each bin: no putt under 0.3 m; none over 7.5 m fits a 5 x 7 m green well.
 DRAW_LENGTHS_M = ((0.3, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 7.5))
-FOOT_M = 0.3048
 # Mark Broadie's PGA Tour make rates (ShotLink) by putt length: (feet, share holed). 0 ft is a ball at
 # the hole; between the points the rate is interpolated linearly, and beyond 60 ft held at 2 %.
 TOUR_MAKE_RATE_BY_FT = ((0.0, 1.0), (2.0, 0.99), (3.0, 0.96), (4.0, 0.88), (5.0, 0.77), (10.0, 0.40),

@@ -149,7 +149,8 @@ def test_generalize_measures_held_out_greens_by_putt_length(tmp_path):
 
 
 def test_tour_make_rates_are_broadies_and_each_bin_gets_its_own_putt_lengths():
-    from putter.generalize import FOOT_M, PGA_MAKE_RATE, format_bins, summarise_bins, tour_make_rate
+    from putter.generalize import PGA_MAKE_RATE, format_bins, summarise_bins, tour_make_rate
+    from putter.rules import FOOT_M
 
     assert PGA_MAKE_RATE == pytest.approx((0.96, 0.40, 0.15, 0.07))  # the anchors: 3, 10, 20, 30 ft
     assert tour_make_rate(4.5 * FOOT_M) == pytest.approx(0.825)  # halfway from 88 % at 4 ft to 77 % at 5 ft
