@@ -6,11 +6,16 @@ version, the learner kind and the JSON values.
 """
 
 import json
+import zipfile
 
 import numpy as np
 
 FORMAT_VERSION = 1
 _META = "__meta__"
+
+
+class LearnedFileError(ValueError):
+    """A learned file that cannot be read, or does not fit the learner: "<path>: <problem>"."""
 
 
 def save_state(path, state, *, kind):
@@ -32,18 +37,28 @@ def save_state(path, state, *, kind):
 
 
 def load_state(path, *, kind):
-    """Read a state dict written by `save_state` for a learner of type `kind`."""
-    with np.load(path, allow_pickle=False) as archive:
+    """Read a state dict written by `save_state` for a learner of type `kind`; a file that is not
+    one raises LearnedFileError naming it."""
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as error:
+        raise LearnedFileError(f"{path}: not a learned .npz file ({error})") from None
+    if not isinstance(archive, np.lib.npyio.NpzFile):
+        raise LearnedFileError(f"{path}: not a learned .npz file (a single array)")
+    with archive:
         if _META not in archive.files:
-            raise ValueError(f"{path} is not a saved learner state (no {_META} entry)")
-        meta = json.loads(archive[_META].tobytes().decode("utf-8"))
-        version = meta.get("format_version")
-        if version != FORMAT_VERSION:
-            raise ValueError(f"{path} has state format version {version!r}; this code reads version {FORMAT_VERSION}")
-        if meta.get("kind") != kind:
-            raise ValueError(f"{path} holds a {meta.get('kind')!r} state, expected {kind!r}")
-        state = {name: archive[name] for name in archive.files if name != _META}
-    state.update(meta["values"])
+            raise LearnedFileError(f"{path}: not a saved learner state (no {_META} entry)")
+        try:
+            meta = json.loads(archive[_META].tobytes().decode("utf-8"))
+            version, found_kind, values = meta.get("format_version"), meta.get("kind"), dict(meta["values"])
+            state = {name: archive[name] for name in archive.files if name != _META}
+        except (OSError, ValueError, KeyError, TypeError, AttributeError, EOFError, zipfile.BadZipFile) as error:
+            raise LearnedFileError(f"{path}: damaged learned file ({error})") from None
+    if version != FORMAT_VERSION:
+        raise LearnedFileError(f"{path}: state format version {version!r}; this code reads version {FORMAT_VERSION}")
+    if found_kind != kind:
+        raise LearnedFileError(f"{path}: holds a {found_kind!r} state, expected {kind!r}")
+    state.update(values)
     return state
 
 

@@ -19,10 +19,12 @@ missing keys and wrong types are errors that name the file and the field.
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 from pathlib import Path
 
 PRESETS_DIR = Path(__file__).resolve().parent / "presets"
+MAX_WORDS = 25  # bells per ANFIS input at most (the rules, and RLS's covariance, grow as its power)
 PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")
 ANFIS_MODES = ("hybrid", "gd", "lse_then_gd", "lse")
@@ -35,28 +37,43 @@ class PresetError(ValueError):
     """A bad preset; message: "<path>: <field>: <problem>"."""
 
 
+def _within(low: float | None = None, high: float | None = None, *, low_open: bool = False, default=dataclasses.MISSING):
+    """A dataclass field whose numbers must lie in [low, high] (low excluded if `low_open`; None: no bound)."""
+    return dataclasses.field(default=default, metadata={"range": (low, high, low_open)})
+
+
+def _range_problem(value, bounds) -> str | None:
+    low, high, low_open = bounds
+    inside = (low is None or (value > low if low_open else value >= low)) and (high is None or value <= high)
+    if inside:
+        return None
+    left = "(" if low_open else "["
+    return (f"must lie in {left}{'-inf' if low is None else f'{low:g}'}, {'inf' if high is None else f'{high:g}'}]"
+            f", got {value!r}")
+
+
 @dataclasses.dataclass(frozen=True)
 class FQLConfig:
-    learning_rate: float
-    discount: float
-    epsilon: float
-    epsilon_decay: float
-    trace_decay: float
+    learning_rate: float = _within(0.0, 1.0, low_open=True)
+    discount: float = _within(0.0, 1.0)
+    epsilon: float = _within(0.0, 1.0)
+    epsilon_decay: float = _within(0.0, 1.0, low_open=True)
+    trace_decay: float = _within(0.0, 1.0)
 
 
 @dataclasses.dataclass(frozen=True)
 class RewardConfig:
-    dead_zone: float
-    saturation: float
-    bearing_scale_deg: float
+    dead_zone: float = _within(0.0)
+    saturation: float = _within(0.0, low_open=True)
+    bearing_scale_deg: float = _within(0.0, low_open=True)
 
 
 @dataclasses.dataclass(frozen=True)
 class ANFISConfig:
-    words: int
-    learning_rate: float
-    forgetting: float
-    s0: float
+    words: int = _within(1, MAX_WORDS)
+    learning_rate: float = _within(0.0, low_open=True)
+    forgetting: float = _within(0.0, 1.0, low_open=True)
+    s0: float = _within(0.0, low_open=True)
     mode: str
     input_range: tuple[float, float]
     prior_slope: float
@@ -69,7 +86,7 @@ class ANFISConfig:
     # different greens (the thesis's ANFIS reads the decision alone).
     context: tuple[str, ...] = ()
     context_ranges: tuple[tuple[float, float], ...] = ()
-    context_words: int = 2
+    context_words: int = _within(1, MAX_WORDS, default=2)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -89,16 +106,16 @@ class PartConfig:
 
     singletons: tuple[float, ...]
     singleton_mode: str
-    correction_gain: float
-    max_correction: float
+    correction_gain: float = _within(0.0, low_open=True)
+    max_correction: float = _within(0.0, low_open=True)
     anfis: ANFISConfig | None = None
     correction: str = "proportional"
-    aim_past_hole_m: float = 0.0
+    aim_past_hole_m: float = _within(0.0, default=0.0)
     miss_from: str = "rest"
     # correction = "bracketed" only: a bracket's side is kept while the other part's command stays
     # within this of the one it was measured with (strength part: degrees of yaw; direction part:
     # the swing speed's relative change), as the other command moves where this part's root is.
-    bracket_tolerance: float = 0.0
+    bracket_tolerance: float = _within(0.0, default=0.0)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -108,18 +125,18 @@ class PlannerConfig:
     and hole it reaches, the modelled roll's step and time limit, and the candidate grids (the
     coarse one spans ±swing_span of log swing and ±yaw_span_deg; the fine one a coarse step)."""
 
-    spacing_m: float
-    ridge: float
-    smoothing: float
-    decel_prior_weight: float
-    margin_m: float
-    step_s: float
-    max_time_s: float
-    swing_span: float
-    yaw_span_deg: float
+    spacing_m: float = _within(0.0, low_open=True)
+    ridge: float = _within(0.0)
+    smoothing: float = _within(0.0)
+    decel_prior_weight: float = _within(0.0)
+    margin_m: float = _within(0.0)
+    step_s: float = _within(0.0, 1.0, low_open=True)
+    max_time_s: float = _within(0.0, low_open=True)
+    swing_span: float = _within(0.0, low_open=True)
+    yaw_span_deg: float = _within(0.0, 180.0, low_open=True)
     coarse_points: tuple[int, int]
     fine_points: tuple[int, int]
-    accept_cost: float
+    accept_cost: float = _within(0.0)
     bias_correction: bool
 
 
@@ -160,6 +177,8 @@ def _take(table: dict, cls, where: str, prefix: str, converters: dict | None = N
         if name in converters:
             values[name] = converters[name](value, f"{prefix}{name}")
         elif field.type == "float" and _number(value):
+            if not math.isfinite(value):
+                raise PresetError(f"{where}: {prefix}{name}: must be finite, got {value!r}")
             values[name] = float(value)
         elif field.type == "int" and isinstance(value, int) and not isinstance(value, bool):
             values[name] = value
@@ -169,6 +188,9 @@ def _take(table: dict, cls, where: str, prefix: str, converters: dict | None = N
             values[name] = value
         else:
             raise PresetError(f"{where}: {prefix}{name}: expected {field.type}, got {type(value).__name__} {value!r}")
+        problem = "range" in field.metadata and _range_problem(values[name], field.metadata["range"])
+        if problem:
+            raise PresetError(f"{where}: {prefix}{name}: {problem}")
     return cls(**values)
 
 
@@ -187,8 +209,8 @@ def load_preset(name_or_path: str | Path) -> Preset:
         raise PresetError(f"{where}: toml: {error}") from None
 
     def numbers(value, field, *, count=None):
-        if not isinstance(value, list) or not value or not all(_number(v) for v in value):
-            raise PresetError(f"{where}: {field}: expected a non-empty list of numbers, got {value!r}")
+        if not isinstance(value, list) or not value or not all(_number(v) and math.isfinite(v) for v in value):
+            raise PresetError(f"{where}: {field}: expected a non-empty list of finite numbers, got {value!r}")
         if count is not None and len(value) != count:
             raise PresetError(f"{where}: {field}: expected {count} numbers, got {len(value)}")
         return tuple(float(v) for v in value)
@@ -236,8 +258,15 @@ def load_preset(name_or_path: str | Path) -> Preset:
     preset = _take(table, Preset, where, "",
                    {"fql": table_of(FQLConfig), "reward": table_of(RewardConfig), "strength": part,
                     "direction": part, "planner": planner})
+    if preset.reward.dead_zone >= preset.reward.saturation:
+        raise PresetError(f"{where}: reward.dead_zone: must be below reward.saturation ({preset.reward.saturation:g}), "
+                          f"got {preset.reward.dead_zone:g}")
+    if any(not value > 0 for value in preset.strength.singletons):  # multipliers, or swing speeds
+        raise PresetError(f"{where}: strength.singletons: must all be > 0, got {list(preset.strength.singletons)}")
     for name in PARTS:
         a = getattr(preset, name).anfis
+        if a is not None and not a.input_range[0] < a.input_range[1]:
+            raise PresetError(f"{where}: {name}.anfis.input_range: needs low < high, got {list(a.input_range)}")
         if a is not None and len(a.context) != len(a.context_ranges):
             raise PresetError(f"{where}: {name}.anfis.context_ranges: expected one range per context state "
                               f"({len(a.context)}), got {len(a.context_ranges)}")

@@ -8,6 +8,8 @@ import os
 import sys
 from pathlib import Path
 
+from putter.argument_types import non_negative_int, positive_int
+
 USAGE_ERROR_EXIT = 2
 
 
@@ -15,13 +17,22 @@ class UsageError(ValueError):
     """A bad argument, path or file: reported as one line, exit code 2."""
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (no usage block), exit code 2."""
+
+    def error(self, message):
+        self.exit(USAGE_ERROR_EXIT, f"putter: error: {message} (see {self.prog} --help)\n")
+
+
 def _user_errors() -> tuple[type[BaseException], ...]:
+    from controllers.persistence import LearnedFileError
     from controllers.presets import PresetError
     from putter.greens import GreenError
     from putter.recording import RecordingError
+    from putter.run_dirs import RunDirectoryError
     from putter.sim import CommandError
 
-    return (UsageError, GreenError, CommandError, RecordingError, PresetError)
+    return (UsageError, GreenError, CommandError, RecordingError, PresetError, LearnedFileError, RunDirectoryError)
 
 
 def _cmd_greens_list(args) -> None:
@@ -45,8 +56,6 @@ def _cmd_greens_make(args) -> None:
         raise UsageError(f"--out: {out}: the sidecar path must end in .toml")
     if not out.parent.is_dir():
         raise UsageError(f"--out: {out.parent}: no such directory")
-    if args.seed < 0:
-        raise UsageError(f"--seed: {args.seed} must be a non-negative integer")
     green = make_random_green(np.random.default_rng(args.seed), name=args.name or out.stem)
     try:
         path = save_green(green, out, heightfield_format=args.format)
@@ -133,16 +142,13 @@ def _cmd_experiment(args) -> None:
 
     if args.name not in EXPERIMENTS:
         raise UsageError(f"experiment: {args.name!r} is not one of {', '.join(EXPERIMENTS)}")
-    if args.runs < 1 or args.workers < 1:
-        raise UsageError(f"--runs and --workers: must be >= 1, got {args.runs} and {args.workers}")
-    for flag, value in (("--rerun-connect", args.rerun_connect), ("--rerun-serve", args.rerun_serve)):
-        if value is not None:
-            raise UsageError(f"{flag}: experiments record one file per run; use --rerun PATH.rrd")
     out = _writable_path("--out", args.out)
     if args.rerun is not None:
         from putter.recording import check_rrd_path
 
-        out.mkdir(parents=True, exist_ok=True)  # the recordings usually live inside --out
+        from putter.run_dirs import make_run_directory
+
+        make_run_directory(out)  # the recordings usually live inside --out
         check_rrd_path(args.rerun)
     elif args.rerun_every is not None:
         raise UsageError("--rerun-every: needs --rerun PATH.rrd")
@@ -156,16 +162,16 @@ def _cmd_replay(args) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="putter", description="A MuJoCo putting robot that learns with FQL + ANFIS.")
+    parser = _Parser(prog="putter", description="A MuJoCo putting robot that learns with FQL + ANFIS.")
     sub = parser.add_subparsers(dest="command", required=True)
 
     greens = sub.add_parser("greens", help="list or make green assets").add_subparsers(dest="greens_command",
                                                                                        required=True)
     greens.add_parser("list", help="show the bundled greens").set_defaults(func=_cmd_greens_list)
     make = greens.add_parser("make", help="write a random thesis-style green")
-    make.add_argument("--seed", type=int, required=True)
-    make.add_argument("--out", required=True, help="sidecar path, PATH.toml")
-    make.add_argument("--name", default=None)
+    make.add_argument("--seed", type=non_negative_int, required=True, help="the green is drawn from this seed alone")
+    make.add_argument("--out", required=True, help="sidecar path, PATH.toml (the heightfield is written beside it)")
+    make.add_argument("--name", default=None, help="the green's name (default: the file's stem)")
     make.add_argument("--format", choices=("png", "npy"), default="png", help="heightfield file format")
     make.set_defaults(func=_cmd_greens_make)
 
@@ -183,25 +189,33 @@ def build_parser() -> argparse.ArgumentParser:
     train = sub.add_parser("train", help="train the FQL + ANFIS agent on one green (the thesis's protocol)")
     train.add_argument("--green", required=True, help="a bundled green name or a sidecar .toml path")
     train.add_argument("--preset", required=True, help="a bundled preset name or a preset .toml path")
-    train.add_argument("--seed", type=int, required=True)
-    train.add_argument("--episodes", type=int, default=20)
-    train.add_argument("--max-putts", type=int, default=1000, help="putts per episode at most")
+    train.add_argument("--seed", type=non_negative_int, required=True, help="seeds the agent's random generator")
+    train.add_argument("--episodes", type=positive_int, default=20,
+                       help="episodes at most (default 20); each ends at a hole-in-one")
+    train.add_argument("--max-putts", type=positive_int, default=1000, help="putts per episode at most (default 1000)")
     train.add_argument("--load", default=None, help="learned data (.npz) to start from")
     train.add_argument("--save", default=None, help="where to save the learned data (.npz)")
-    train.add_argument("--out", default=None, help="results directory (default runs/train_GREEN_PRESET_seedS)")
+    train.add_argument("--out", default=None, help="results directory (default runs/train_GREEN_PRESET_seedS); "
+                       "re-running the same command resumes after its last finished episode")
     add_recording_arguments(train)
     train.set_defaults(func=_cmd_train)
 
-    experiment = sub.add_parser("experiment", help="reproduce one of the thesis's results over many seeds")
+    experiment = sub.add_parser("experiment", help="run one of the thesis's experiments, or ours beyond it, "
+                                "over many seeds")
     experiment.add_argument("name", help="table4, table5, table6, one_by_one, transfer, baselines or generalize")
-    experiment.add_argument("--runs", type=int, required=True)
-    experiment.add_argument("--workers", type=int, default=1)
-    experiment.add_argument("--out", required=True, help="results directory; re-running resumes")
+    experiment.add_argument("--runs", type=positive_int, required=True,
+                            help="runs, one random green each (generalize: held-out greens)")
+    experiment.add_argument("--workers", type=positive_int, default=1, help="worker processes (default 1)")
+    experiment.add_argument("--out", required=True,
+                            help="results directory; re-running the same command resumes, another is refused")
     experiment.add_argument("--preset", default=None, help="override the experiment's preset")
-    experiment.add_argument("--episodes", type=int, default=None)
-    experiment.add_argument("--max-putts", type=int, default=None)
-    experiment.add_argument("--first-seed", type=int, default=0)
-    add_recording_arguments(experiment)
+    experiment.add_argument("--episodes", type=positive_int, default=None,
+                            help="episodes per run (default: the experiment's; not for generalize)")
+    experiment.add_argument("--max-putts", type=positive_int, default=None,
+                            help="putts per episode at most (default: the experiment's)")
+    experiment.add_argument("--first-seed", type=non_negative_int, default=0,
+                            help="runs use seeds FIRST_SEED, FIRST_SEED+1, ... (generalize: the agent's seed)")
+    add_recording_arguments(experiment, streams=False)
     experiment.set_defaults(func=_cmd_experiment)
 
     replay = sub.add_parser("replay", help="open a Rerun recording (.rrd) in the viewer, or summarise it")
@@ -213,14 +227,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exit_:  # --help, or a bad argument (reported by _Parser.error)
+        return exit_.code
     try:
         args.func(args)
     except _user_errors() as error:
         print(f"putter: error: {error}", file=sys.stderr)
         return USAGE_ERROR_EXIT
     except KeyboardInterrupt:
-        print("putter: interrupted", file=sys.stderr)
+        print("putter: interrupted (train and experiment resume when the same command is run again)", file=sys.stderr)
         return 130
     except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 from controllers.presets import load_preset
 from putter import figures
 from putter.experiments import EXPERIMENTS, format_table, make_figures, run_experiment, summarise, write_summary
+from putter.run_dirs import RunDirectoryError, claim_run_directory
+
+# The settings that shape a directory's rows: re-running there with others would mix two experiments.
+FIXED_SETTINGS = ("experiment", "episodes", "max_putts", "preset")
 
 
 def _progress(total: int):
@@ -33,15 +36,18 @@ def format_baselines(summaries: dict) -> str:
 def _run_generalize(args, experiment, out: Path) -> None:
     from putter.generalize import format_bins, run_generalize
 
-    preset = args.preset or experiment.preset
-    load_preset(preset)  # a bad preset fails before any run
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "config.json").write_text(json.dumps({"experiment": experiment.name, "heldout": args.runs,
-                                                 "train_greens": experiment.train_greens, "preset": preset,
-                                                 "max_putts": args.max_putts or experiment.max_putts}, indent=2))
-    table = run_generalize(preset_name=preset, heldout=args.runs, workers=args.workers, out=out,
-                           train_greens=experiment.train_greens, max_putts=args.max_putts or experiment.max_putts,
-                           seed=args.first_seed)
+    for flag, value in (("--episodes", args.episodes), ("--rerun", args.rerun)):
+        if value is not None:
+            raise RunDirectoryError(f"{flag}: generalize plays one episode per held-out green and records none")
+    preset_name = args.preset or experiment.preset
+    preset = load_preset(preset_name)  # a bad preset fails before any run
+    max_putts = args.max_putts or experiment.max_putts
+    claim_run_directory(out, {"experiment": experiment.name, "heldout": args.runs,
+                              "train_greens": experiment.train_greens, "agent_seed": args.first_seed,
+                              "max_putts": max_putts, "preset": preset.to_dict()},
+                        fixed=(*FIXED_SETTINGS, "train_greens", "agent_seed"), ignore=("preset.source",))
+    table = run_generalize(preset_name=preset_name, heldout=args.runs, workers=args.workers, out=out,
+                           train_greens=experiment.train_greens, max_putts=max_putts, seed=args.first_seed)
     print(experiment.title)
     print(format_bins(table))
     print(f"results: {out}")
@@ -51,13 +57,14 @@ def run_experiment_command(args, out: Path) -> None:
     experiment = EXPERIMENTS[args.name]
     if experiment.train_greens:
         return _run_generalize(args, experiment, out)
-    preset = load_preset(args.preset or experiment.preset)  # a bad preset fails before any run
-    options = {"preset_name": args.preset, "episodes": args.episodes, "max_putts": args.max_putts,
-               "rerun_path": args.rerun, "rerun_every": args.rerun_every or 1}
-    out.mkdir(parents=True, exist_ok=True)
-    config = {"experiment": experiment.name, "runs": args.runs, "workers": args.workers,
-              "first_seed": args.first_seed, **options, "preset": preset.to_dict()}
-    (out / "config.json").write_text(json.dumps(config, indent=2) + "\n")
+    preset_name = args.preset or experiment.preset
+    preset = load_preset(preset_name)  # a bad preset fails before any run
+    options = {"preset_name": args.preset, "episodes": args.episodes or experiment.episodes,
+               "max_putts": args.max_putts or experiment.max_putts, "rerun_path": args.rerun,
+               "rerun_every": args.rerun_every or 1}
+    claim_run_directory(out, {"experiment": experiment.name, "runs": args.runs, "workers": args.workers,
+                              "first_seed": args.first_seed, **options, "preset": preset.to_dict()},
+                        fixed=FIXED_SETTINGS, ignore=("preset.source",))
 
     summaries = {}
     for variant, variant_options in (experiment.variants or {"": {}}).items():
@@ -65,10 +72,11 @@ def run_experiment_command(args, out: Path) -> None:
         bar = _progress(args.runs)
         rows = run_experiment(experiment, runs=args.runs, workers=args.workers, out=target,
                               first_seed=args.first_seed, on_row=(lambda _row: bar.update(1)) if bar else None,
-                              **(options | variant_options))
+                              **(options | {"variant": variant} | variant_options))
         if bar:
             bar.close()
-        summaries[variant] = write_summary(target, experiment, rows)
+        summaries[variant] = write_summary(target, experiment, rows,
+                                           preset_name=variant_options.get("preset_name", preset_name))
         if not variant:
             make_figures(experiment, rows, target, preset_name=args.preset, max_putts=args.max_putts)
         print(format_table(experiment, summarise(rows)) if not variant

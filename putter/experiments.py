@@ -80,24 +80,18 @@ def train_on(green, preset, agent_seed: int, *, episodes: int, max_putts: int, a
     return run_training(env, agent, episodes=episodes, putt_log=putt_log, recorder=recorder), agent, env
 
 
-def run_recording_path(rerun_path: str | Path, seed: int) -> Path:
-    """One recording per run: runs/x/putts.rrd -> runs/x/putts.seed17.rrd."""
+def run_recording_path(rerun_path: str | Path, seed: int, variant: str = "") -> Path:
+    """One recording per run: runs/x/putts.rrd -> runs/x/putts.seed17.rrd (.fql.seed17.rrd for a variant)."""
     path = Path(rerun_path)
-    return path.with_name(f"{path.stem}.seed{seed}.rrd")
+    return path.with_name(f"{path.stem}{'.' + variant if variant else ''}.seed{seed}.rrd")
 
 
 def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None, learned: bool = True,
             episodes: int | None = None, max_putts: int | None = None, rerun_path: str | None = None,
-            rerun_every: int = 1, method: str = "agent") -> dict:
+            rerun_every: int = 1, method: str = "agent", variant: str = "") -> dict:
     """One run; returns its runs.csv row. With `rerun_path` the measured training is recorded to its
     own file (run_recording_path), one putt in `rerun_every` plus every hole-in-one."""
     start = time.perf_counter()
-    recorder = None
-    if rerun_path is not None:
-        from putter.recording import Recorder
-
-        recorder = Recorder.open(rrd=run_recording_path(rerun_path, seed), every=rerun_every,
-                                 application_id=f"putter_{experiment.name}", recording_name=f"seed {seed}")
     preset = load_preset(preset_name or experiment.preset)
     episodes = episodes or experiment.episodes
     max_putts = max_putts or experiment.max_putts
@@ -109,10 +103,16 @@ def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None
     green = load_green(resolve_green(experiment.green)) if experiment.green else random_green_for(seed)
     if method == "nelder_mead":
         return nelder_mead_row(seed, green, preset, max_putts=max_putts, started=start)
-    result, _, env = train_on(green, preset, seed, episodes=episodes, max_putts=max_putts, agent=agent,
-                              recorder=recorder)
-    if recorder is not None:
-        recorder.close()
+    if rerun_path is None:
+        result, _, env = train_on(green, preset, seed, episodes=episodes, max_putts=max_putts, agent=agent)
+    else:
+        from putter.recording import Recorder
+
+        with Recorder.open(rrd=run_recording_path(rerun_path, seed, variant), every=rerun_every,
+                           application_id=f"putter_{experiment.name}",
+                           recording_name=f"seed {seed}" + (f", {variant}" if variant else "")) as recorder:
+            result, _, env = train_on(green, preset, seed, episodes=episodes, max_putts=max_putts, agent=agent,
+                                      recorder=recorder)
     return {"seed": seed, "first_episode_putts": result.first_episode_putts, "total_putts": result.total_putts,
             "holed_in_episode": result.holed_in_episode or "", "putts_before_first_hole":
                 result.putts_before_first_hole or "", "putts_per_episode": ";".join(map(str, result.putts_per_episode)),
@@ -211,10 +211,10 @@ def format_table(experiment: Experiment, summary: dict) -> str:
     return "\n".join(lines)
 
 
-def write_summary(out: Path, experiment: Experiment, rows: list[dict], extra: dict | None = None) -> dict:
-    summary = {"experiment": experiment.name, "preset": experiment.preset, "title": experiment.title,
+def write_summary(out: Path, experiment: Experiment, rows: list[dict], *, preset_name: str) -> dict:
+    summary = {"experiment": experiment.name, "preset": preset_name, "title": experiment.title,
                "ours": summarise(rows), "thesis": experiment.thesis,
-               "mean_putts_per_episode": mean_putts_per_episode(rows), **(extra or {})}
+               "mean_putts_per_episode": mean_putts_per_episode(rows)}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 

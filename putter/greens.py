@@ -32,13 +32,16 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from putter.rules import CUP_RADIUS_M
+from putter.rules import BALL_DIAMETER_M, CUP_RADIUS_M
 
 GREENS_DIR = Path(__file__).resolve().parents[1] / "models" / "greens"
 
 # The hole is carved into the heightfield: keep the cup this far clear of the edge.
 HOLE_EDGE_MARGIN_M = 0.05
 HOLE_MIN_EDGE_DISTANCE_M = CUP_RADIUS_M + HOLE_EDGE_MARGIN_M
+START_MIN_HOLE_DISTANCE_M = CUP_RADIUS_M + BALL_DIAMETER_M  # the ball sits clear of the cup's rim
+STIMP_RANGE_FT = (4.0, 18.0)  # from the slowest greens to beyond the fastest tournament ones
+MAX_SIDE_M = 100.0  # more than any real green; the scene's grid grows with the area
 
 PNG_MAX_VALUE = 65535
 PNG_16BIT_GRAY_MODES = ("I;16", "I;16B", "I;16L", "I")
@@ -81,11 +84,13 @@ class Green:
         heights.flags.writeable = False
         object.__setattr__(self, "heights_m", heights)
         size = _pair(self.size_m)
-        if not all(v > 0 for v in size):
-            raise _error(where, "size_m", f"{size} must be positive")
+        if not all(0 < v <= MAX_SIDE_M for v in size):
+            raise _error(where, "size_m", f"{size}: each side must be positive and at most {MAX_SIDE_M:g} m")
         object.__setattr__(self, "size_m", size)
-        if not (math.isfinite(self.stimp_ft) and self.stimp_ft > 0):
-            raise _error(where, "stimp_ft", f"{self.stimp_ft} must be positive")
+        low, high = STIMP_RANGE_FT
+        if not (math.isfinite(self.stimp_ft) and low <= self.stimp_ft <= high):
+            raise _error(where, "stimp_ft", f"{self.stimp_ft} must lie in [{low:g}, {high:g}] ft, the stimpmeter "
+                         "readings of real greens")
         object.__setattr__(self, "stimp_ft", float(self.stimp_ft))
         if self.outline_m is not None:
             object.__setattr__(self, "outline_m", _checked_outline(self.outline_m, size, where))
@@ -94,6 +99,9 @@ class Green:
             if not self.contains(point):
                 raise _error(where, field, f"{point} lies off the green")
             object.__setattr__(self, field, point)
+        if self.putt_length_m < START_MIN_HOLE_DISTANCE_M:
+            raise _error(where, "start_m", f"{self.start_m} is {self.putt_length_m:.3f} m from the hole; the ball "
+                         f"needs {START_MIN_HOLE_DISTANCE_M:.3f} m to sit clear of the cup")
         edge_m = self.edge_distance_m(self.hole_m)
         if edge_m < HOLE_MIN_EDGE_DISTANCE_M:
             raise _error(where, "hole_m", f"{self.hole_m} is {edge_m:.3f} m from the edge, "
@@ -136,6 +144,16 @@ class Green:
             t = np.clip(((xy - a) @ ab) / max(ab @ ab, 1e-300), 0.0, 1.0)
             dist = np.minimum(dist, np.linalg.norm(xy - (a + t[..., None] * ab), axis=-1))
         return float(dist) if dist.ndim == 0 else dist
+
+    def slope_at(self, xy) -> float:
+        """Steepest slope (rise over run) of the bilinear surface at one point, by central differences
+        one grid cell wide."""
+        n_rows, n_cols = self.heights_m.shape
+        step = min(self.size_m[0] / (n_cols - 1), self.size_m[1] / (n_rows - 1))
+        x, y = _pair(xy)
+        gradient = [(self.height_at((x + dx, y + dy)) - self.height_at((x - dx, y - dy))) / (2 * step)
+                    for dx, dy in ((step, 0.0), (0.0, step))]
+        return float(math.hypot(*gradient))
 
     def height_at(self, xy) -> np.ndarray | float:
         """Bilinear height (m) at points (..., 2); points off the grid take the nearest edge value."""

@@ -105,6 +105,8 @@ from urllib.parse import urlparse
 
 import numpy as np
 
+from putter.argument_types import positive_int
+
 DEFAULT_CONNECT_URL = "rerun+http://127.0.0.1:9876/proxy"
 DEFAULT_SERVE_HOST = "127.0.0.1"
 DEFAULT_SERVE_PORT = 9876
@@ -152,11 +154,17 @@ def path_part(name: str) -> str:
 
 # ---- command-line flags -----------------------------------------------------------
 
-def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add --rerun, --rerun-connect, --rerun-serve and --rerun-every to `parser` (imports no Rerun)."""
+def add_recording_arguments(parser: argparse.ArgumentParser, *, streams: bool = True) -> None:
+    """Add --rerun and --rerun-every to `parser`, and with `streams` --rerun-connect and --rerun-serve
+    (imports no Rerun)."""
     group = parser.add_argument_group("recording (Rerun; see `putter replay`)")
     group.add_argument("--rerun", metavar="PATH.rrd", default=None,
-                       help="save a Rerun recording to this file (open it with `rerun PATH.rrd`)")
+                       help="save a Rerun recording to this file (open it with `rerun PATH.rrd`)" if streams else
+                       "save one Rerun recording per run: PATH.seedN.rrd (PATH.VARIANT.seedN.rrd for a variant)")
+    group.add_argument("--rerun-every", metavar="N", type=positive_int, default=None,
+                       help="record one putt in N, and every holed putt (default 1: all)")
+    if not streams:
+        return
     group.add_argument("--rerun-connect", metavar="URL", nargs="?", const=DEFAULT_CONNECT_URL, default=None,
                        help=f"stream to a running Rerun viewer (default {DEFAULT_CONNECT_URL})")
     group.add_argument("--rerun-serve", metavar="[HOST:]PORT", nargs="?",
@@ -164,8 +172,7 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
                        help=f"serve a gRPC stream for a viewer to connect to (default "
                             f"{DEFAULT_SERVE_HOST}:{DEFAULT_SERVE_PORT}; binds all interfaces only if "
                             "you pass 0.0.0.0); keeps serving after the run until Ctrl-C")
-    group.add_argument("--rerun-every", metavar="N", type=int, default=None,
-                       help="record one putt in N, and every holed putt (default 1: all)")
+
 
 
 def check_rrd_path(path: str | os.PathLike, *, flag: str = "--rerun") -> Path:

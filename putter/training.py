@@ -1,22 +1,33 @@
 """Headless training with the thesis's protocol (THESIS.md §1): every putt from the start, an
-episode ends at a hole-in-one, at most `episodes` episodes of at most `max_putts` putts."""
+episode ends at a hole-in-one, at most `episodes` episodes of at most `max_putts` putts.
+
+`putter train --out DIR` keeps a checkpoint of the agent after every episode, so that re-running
+the same command after a crash or a Ctrl-C resumes after the last finished episode, with the same
+putts as a run that was never stopped."""
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from controllers import persistence
 from controllers.presets import Preset
 from controllers.putting_agent import PuttingAgent
 from controllers.roll_planner import PuttPath
 from putter.env import PuttingEnv
 from putter.rewards import RewardShape
 from putter.rules import BALL_RADIUS_M
+from putter.run_dirs import RunDirectoryError, claim_run_directory
 from putter.sim import PuttSimulator
+
+CHECKPOINT_FILE = "checkpoint.npz"
+CHECKPOINT_KIND = "TrainingCheckpoint"
+PUTT_LOG_FILE = "putts.jsonl"
 
 
 @dataclasses.dataclass
@@ -71,12 +82,15 @@ def putt_record(episode: int, putt: int, putt_in_episode: int, result, rewards, 
 
 
 def run_training(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_log=None, recorder=None,
-                 progress: bool = False) -> TrainingResult:
-    """Train `agent` on `env` for up to `episodes` episodes; `putt_log(record, result)` gets every putt."""
-    bar = _progress_bar(episodes * env.max_putts, enabled=progress)
-    putts_per_episode, holed_per_episode = [], []
-    putt_index = 0
-    for episode in range(1, episodes + 1):
+                 progress: bool = False, done: TrainingResult | None = None, on_episode_end=None) -> TrainingResult:
+    """Train `agent` on `env` up to episode `episodes`; `putt_log(record, result)` gets every putt.
+    `done`: the episodes already played (the agent holding what it learned in them), continued from;
+    `on_episode_end(result so far)` is called after each episode."""
+    putts_per_episode = list(done.putts_per_episode) if done else []
+    holed_per_episode = list(done.holed_per_episode) if done else []
+    putt_index = sum(putts_per_episode)
+    bar = _progress_bar((episodes - len(putts_per_episode)) * env.max_putts, enabled=progress)
+    for episode in range(len(putts_per_episode) + 1, episodes + 1):
         timestep = env.reset()
         states = timestep.observation["states"]
         putts = 0
@@ -112,6 +126,8 @@ def run_training(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_lo
         if recorder is not None:
             recorder.log_episode_end(putt_index - 1, episode=episode, putts=putts)  # on the episode's last putt
         agent.end_episode()
+        if on_episode_end is not None:
+            on_episode_end(TrainingResult(list(putts_per_episode), list(holed_per_episode)))
         bar.total -= env.max_putts - putts
     bar.close()
     return TrainingResult(putts_per_episode, holed_per_episode)
@@ -120,29 +136,77 @@ def run_training(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_lo
 def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_putts: int, out: Path,
                        load: Path | None = None, save: Path | None = None, recorder=None,
                        progress: bool | None = None) -> TrainingResult:
-    """`putter train`: resolved config, per-putt JSON lines and a summary, written into `out` as it goes."""
-    out.mkdir(parents=True, exist_ok=True)
+    """`putter train`: resolved config, per-putt JSON lines and a summary, written into `out` as it goes.
+
+    A directory that holds a checkpoint of the same run (green, seed, putt budget, preset and
+    --load) is resumed after its last finished episode: the putt log is cut back to that episode
+    and training goes on up to `episodes`. One with other settings is refused (RunDirectoryError)."""
     simulator = PuttSimulator(green)
     env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
     agent = make_agent(preset, simulator, seed)
-    if load is not None:
-        agent.load(load)
     config = {"green": str(green.source) if green.source else green.name, "seed": seed, "episodes": episodes,
               "max_putts": max_putts, "load": str(load) if load else None, "save": str(save) if save else None,
               "preset": preset.to_dict(), "states": env.states.tolist()}
-    (out / "config.json").write_text(json.dumps(config, indent=2) + "\n")
+    claim_run_directory(out, config, fixed=("green", "seed", "max_putts", "load", "preset", "states"),
+                        ignore=("preset.source",))
+    checkpoint = out / CHECKPOINT_FILE
+    done = _load_checkpoint(checkpoint, agent) if checkpoint.exists() else None
+    if done is None and load is not None:
+        agent.load(load)
+    if done is not None and len(done.putts_per_episode) > episodes:
+        raise RunDirectoryError(f"--episodes: {out} already holds {len(done.putts_per_episode)} episodes of this run")
     if recorder is not None:
         recorder.log_green(green, simulator.scene)
-    with open(out / "putts.jsonl", "w") as log:
+    with _open_putt_log(out / PUTT_LOG_FILE, 0 if done is None else done.total_putts) as log:
         def write(record, _result):
             log.write(json.dumps(record) + "\n")
             log.flush()
         result = run_training(env, agent, episodes=episodes, putt_log=write, recorder=recorder,
-                              progress=sys.stderr.isatty() if progress is None else progress)
+                              progress=sys.stderr.isatty() if progress is None else progress, done=done,
+                              on_episode_end=lambda so_far: _save_checkpoint(checkpoint, agent, so_far))
     (out / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
     if save is not None:
-        agent.save(save)
+        try:
+            save.parent.mkdir(parents=True, exist_ok=True)
+            agent.save(save)
+        except OSError as error:
+            raise RunDirectoryError(f"--save: {save}: cannot write ({error.strerror or error}); the learned data "
+                                    f"is also in {checkpoint}, which --load reads") from None
     return result
+
+
+def _save_checkpoint(path: Path, agent: PuttingAgent, so_far: TrainingResult) -> None:
+    """The agent and the episodes played, in one file replaced at once (a kill leaves the old one)."""
+    state = {f"agent.{key}": value for key, value in agent.state_dict().items()}
+    state["episodes"] = {"putts_per_episode": so_far.putts_per_episode, "holed_per_episode": so_far.holed_per_episode}
+    partial = path.with_name(path.stem + ".partial.npz")
+    persistence.save_state(partial, state, kind=CHECKPOINT_KIND)
+    os.replace(partial, path)
+
+
+def _load_checkpoint(path: Path, agent: PuttingAgent) -> TrainingResult:
+    state = persistence.load_state(path, kind=CHECKPOINT_KIND)
+    try:
+        agent.load_state_dict({key[len("agent."):]: value for key, value in state.items() if key.startswith("agent.")})
+        episodes = state["episodes"]
+        return TrainingResult([int(n) for n in episodes["putts_per_episode"]],
+                              [bool(h) for h in episodes["holed_per_episode"]])
+    except (KeyError, ValueError, TypeError) as error:
+        raise persistence.LearnedFileError(f"{path}: {error.args[0] if error.args else error}") from None
+
+
+def _open_putt_log(path: Path, keep_lines: int):
+    """The per-putt log, opened for appending after its first `keep_lines` lines (the finished
+    episodes' putts); what a killed episode wrote after them is cut off."""
+    if keep_lines == 0:
+        return open(path, "w")
+    lines = path.read_bytes().splitlines(keepends=True) if path.exists() else []
+    if len(lines) < keep_lines or not lines[keep_lines - 1].endswith(b"\n"):
+        raise RunDirectoryError(f"{path}: holds {len(lines)} putts, but the checkpoint beside it has played {keep_lines}")
+    log = open(path, "r+")
+    log.truncate(sum(map(len, lines[:keep_lines])))
+    log.seek(0, os.SEEK_END)
+    return log
 
 
 class _NoBar:

@@ -1,11 +1,12 @@
 """The integrated putting agent and its presets, without MuJoCo."""
 
 import dataclasses
+import tomllib
 
 import numpy as np
 import pytest
 
-from controllers.presets import PRESETS_DIR, PresetError, load_preset
+from controllers.presets import PRESETS_DIR, ANFISConfig, PartConfig, PresetError, load_preset
 from controllers.putting_agent import MissCorrector, PuttingAgent, part_misses
 
 LIMITS = {"strength": (0.1, 5.0), "direction": (-180.0, 180.0)}
@@ -24,6 +25,23 @@ def test_every_bundled_preset_loads_and_acts(name):
         assert LIMITS[part][0] <= decision.command <= LIMITS[part][1]
         assert decision.truth_values.shape == (45,)
         assert decision.truth_values.sum() == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("path", sorted(PRESETS_DIR.glob("*.toml")), ids=lambda p: p.stem)
+def test_every_bundled_preset_names_every_parameter_that_applies_to_it(path):
+    """No bundled preset leans on a default: aim_past_hole_m is the strength part's, bracket_tolerance
+    the bracketed correction's, and the context fields apply to an ANFIS with context inputs."""
+    table = tomllib.loads(path.read_text())
+    for name in ("strength", "direction"):
+        part = table[name]
+        wanted = {f.name for f in dataclasses.fields(PartConfig)} - {"anfis"}
+        wanted -= {"aim_past_hole_m"} if name == "direction" else set()
+        wanted -= set() if part["correction"] == "bracketed" else {"bracket_tolerance"}
+        assert wanted <= set(part), f"{name}: {sorted(wanted - set(part))}"
+        if "anfis" in part:
+            wanted = {f.name for f in dataclasses.fields(ANFISConfig)}
+            wanted -= set() if part["anfis"].get("context") else {"context", "context_ranges", "context_words"}
+            assert wanted <= set(part["anfis"]), f"{name}.anfis: {sorted(wanted - set(part['anfis']))}"
 
 
 def test_one_by_one_decisions_are_the_observed_distance_and_direction():
@@ -243,6 +261,21 @@ BASE = (PRESETS_DIR / "thesis_2x2_3words.toml").read_text()
                                                       'context_ranges = [[1.0, 0.0]]'),
      "strength.anfis.context_ranges"),
     (lambda s: s.replace("[strength]\n", '[strength]\nbracket_tolerance = "loose"\n'), "strength.bracket_tolerance"),
+    # values out of range, each named with its bounds
+    (lambda s: s.replace("discount = 1.0", "discount = 2.0"), "fql.discount: must lie in [0, 1], got 2.0"),
+    (lambda s: s.replace("epsilon = 0.01", "epsilon = -1.0"), "fql.epsilon: must lie in [0, 1]"),
+    (lambda s: s.replace("learning_rate = 0.1   # beta", "learning_rate = nan   # beta"),
+     "fql.learning_rate: must be finite, got nan"),
+    (lambda s: s.replace("forgetting = 0.98", "forgetting = 1.5", 1), "strength.anfis.forgetting: must lie in (0, 1]"),
+    (lambda s: s.replace("words = 3", "words = 0", 1), "strength.anfis.words: must lie in [1, 25], got 0"),
+    (lambda s: s.replace("words = 3", "words = 100000", 1), "strength.anfis.words: must lie in [1, 25]"),
+    (lambda s: s.replace("s0 = 10000.0", "s0 = -1.0", 1), "strength.anfis.s0: must lie in (0, inf]"),
+    (lambda s: s.replace("saturation = 0.5", "saturation = 0.01"), "reward.dead_zone: must be below"),
+    (lambda s: s.replace("max_correction = 0.5 ", "max_correction = -0.5 "), "strength.max_correction"),
+    (lambda s: s.replace("input_range = [0.2, 10.0]", "input_range = [10.0, 0.2]"),
+     "strength.anfis.input_range: needs low < high"),
+    (lambda s: s.replace("singletons = [0.8, 1.2]", "singletons = [-1.0, 1.2]"), "strength.singletons: must all be > 0"),
+    (lambda s: s.replace("singletons = [0.8, 1.2]", "singletons = [nan, 1.2]"), "strength.singletons: expected"),
 ])
 def test_bad_preset_names_the_file_and_the_field(tmp_path, edit, field):
     path = tmp_path / "bad.toml"

@@ -171,12 +171,28 @@ def test_bad_direction(capsys):
     ("greens",),  # no subcommand
     ("no_such_command",),
 ])
-def test_argparse_errors_exit_2(capsys, argv):
-    with pytest.raises(SystemExit) as exit_info:
-        main(list(argv))
-    assert exit_info.value.code == 2
-    err = capsys.readouterr().err
-    assert "Traceback" not in err and "error:" in err.splitlines()[-1]
+def test_argparse_errors_exit_2_with_one_line(capsys, argv):
+    code, out, err = run(capsys, *argv)
+    assert_one_line_error(code, out, err, "--help")
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (("train", "--green", "flat", "--preset", "tuned", "--seed", "0", "--episodes", "0"), "--episodes"),
+    (("train", "--green", "flat", "--preset", "tuned", "--seed", "-1"), "--seed"),
+    (("train", "--green", "flat", "--preset", "tuned", "--seed", "0", "--max-putts", "-5"), "--max-putts"),
+    (("experiment", "table5", "--runs", "1", "--out", "x", "--max-putts", "0"), "--max-putts"),
+    (("experiment", "table5", "--runs", "1", "--out", "x", "--episodes", "-1"), "--episodes"),
+    (("experiment", "table5", "--runs", "0", "--out", "x"), "--runs"),
+    (("experiment", "table5", "--runs", "1", "--workers", "0", "--out", "x"), "--workers"),
+    (("experiment", "table5", "--runs", "1", "--first-seed", "-1", "--out", "x"), "--first-seed"),
+    (("experiment", "table5", "--runs", "1", "--out", "x", "--rerun-connect"), "--rerun-connect"),
+])
+def test_counts_and_seeds_out_of_range_are_refused_before_anything_runs(capsys, tmp_path, monkeypatch, argv, flag):
+    """0 putts or episodes used to be replaced by the experiment's default, silently."""
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, *argv)
+    assert_one_line_error(code, out, err, flag)
+    assert not any(tmp_path.iterdir())
 
 
 # ---- the installed console script --------------------------------------------------

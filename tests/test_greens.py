@@ -152,6 +152,10 @@ def test_resolve_green(tmp_path):
     ("start_m", None),
     ("heightfield", None),
     ("strat_m", "[1.0, 1.0]"),  # a typo: unknown key
+    ("stimp_ft", "1e9"),  # no real green rolls like that
+    ("stimp_ft", "0.01"),
+    ("size_m", "[5000.0, 7000.0]"),  # its grid would need terabytes
+    ("start_m", "[2.5, 5.95]"),  # 5 cm from the hole: in the cup
 ])
 def test_bad_sidecar_field(tmp_path, field, value):
     assert_green_error(write_sidecar(tmp_path / "g.toml", **{field: value}), field)
@@ -162,6 +166,25 @@ def test_start_off_curved_outline(tmp_path):
     message = assert_green_error(write_sidecar(tmp_path / "g.toml", outline_m=outline, start_m="[4.0, 6.0]",
                                                hole_m="[1.0, 1.0]"), "start_m")
     assert "(4.0, 6.0) lies off the green" in message
+
+
+def test_a_start_steeper_than_a_ball_rests_on_is_refused(tmp_path):
+    """Rest needs slope < rolling friction / ball radius: 8.0 % at stimp 10 (the bisection of RESULTS,
+    "At rest on a slope", holds a ball up to 7.95 %); a tilted plane of 8.5 % is refused at stimp 10,
+    and 7.5 % passes. At stimp 13 (rolling friction 0.0013) the limit is 6.1 %: 7 % is refused there."""
+    from putter.sim import PuttSimulator
+
+    def tilted(slope, stimp_ft):
+        y = np.linspace(0.0, 7.0, 36)[:, None] * np.ones((1, 26))
+        return Green(name="tilted", heights_m=slope * y, size_m=(5.0, 7.0), start_m=(2.5, 1.0), hole_m=(2.5, 3.0),
+                     stimp_ft=stimp_ft)
+
+    assert tilted(0.07, 10.0).slope_at((2.5, 1.0)) == pytest.approx(0.07)
+    with pytest.raises(GreenError, match=r"^<green 'tilted'>: start_m: the green slopes 8.5% .* 8.0% a ball rests"):
+        PuttSimulator(tilted(0.085, 10.0))
+    PuttSimulator(tilted(0.075, 10.0))
+    with pytest.raises(GreenError, match=r"slopes 7.0% .* 6.1% a ball rests on at stimp 13 ft"):
+        PuttSimulator(tilted(0.07, 13.0))
 
 
 def test_hole_margin_uses_cup_radius(tmp_path):
