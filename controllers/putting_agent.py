@@ -96,6 +96,7 @@ class AgentPart:
             self.anfis = ANFIS(n_inputs, [a.words] + [a.context_words] * len(a.context), [(0.0, 1.0)] * n_inputs,
                                learning_rate=a.learning_rate, forgetting=a.forgetting, s0=a.s0, mode=a.mode)
             self._last_input: np.ndarray | None = None  # the ANFIS input of the last act, learned on next
+            self._last_raw = 0.0  # the ANFIS output of the last act, before the actuator's limits
             # The prior y = k x + m, rewritten for normalised input and output; flat in the context.
             slope = a.prior_slope * self._decision_span / self._command_span
             self.anfis.init_linear([slope] + [0.0] * len(a.context),
@@ -129,6 +130,18 @@ class AgentPart:
         context = (states[self._context_index] - self._context_low) / self._context_span
         return np.clip(np.concatenate([[(decision - self._decision_low) / self._decision_span], context]), 0.0, 1.0)
 
+    def _anfis_target(self, desired_command: float) -> float:
+        """What the ANFIS learns toward, in command units. A heading's map runs on past the yaw's
+        limits: its target is the desired heading's turn nearest its last output (-190 deg after an
+        output of -175 deg, though the servo plays 170 deg), so that it never has to jump across its
+        whole range at the seam. Anything else: the desired command clipped to the limits."""
+        if not self._heading:
+            return self.in_range(desired_command)
+        if abs(desired_command - self._last_raw) <= FULL_TURN_DEG / 2:  # already the nearest turn (the usual case)
+            return desired_command
+        turn = (desired_command - self._last_raw + FULL_TURN_DEG / 2) % FULL_TURN_DEG - FULL_TURN_DEG / 2
+        return self._last_raw + turn
+
     def act(self, states: np.ndarray, rng: np.random.Generator, *, explore: bool = True) -> PartDecision:
         decision, info = self.fql.act(self.part_states(states), rng, explore=explore)
         if self.anfis is None:
@@ -136,6 +149,7 @@ class AgentPart:
         else:
             self._last_input = self._anfis_input(decision, states)
             raw = self._command_low + self._command_span * float(self.anfis.predict(self._last_input))
+        self._last_raw = raw
         command = self.in_range(raw)
         self.last_decision = PartDecision(float(decision), float(info["q"]), command, info["alpha_norm"])
         return self.last_decision
@@ -144,7 +158,7 @@ class AgentPart:
         """FQL TD step on the part's reward (Eq. 2.10); ANFIS online step toward the desired command."""
         self.fql.update(reward, self.part_states(states), terminal)
         if self.anfis is not None:
-            target = (self.in_range(desired_command) - self._command_low) / self._command_span
+            target = (self._anfis_target(desired_command) - self._command_low) / self._command_span
             if self._covariance_reset:
                 self.anfis.reset_covariance()
             self.anfis.partial_fit(self._last_input, target)

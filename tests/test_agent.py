@@ -190,6 +190,27 @@ def test_a_correction_across_the_yaw_seam_turns_the_putter_the_right_way():
     assert learner.act(state, explore=False)["direction"].command == pytest.approx(-170.0, abs=0.5)
 
 
+@pytest.mark.parametrize("name", ["thesis_1x1", "thesis_2x2_3words"])
+def test_the_yaw_map_runs_on_across_the_seam(name):
+    """The hole at 175 deg. For 60 putts the ball goes where it is aimed, and the ANFIS settles
+    there (its RLS gain shrinks as it does). Then the ground bends every ball 40 deg right: holing
+    takes a yaw of 215 deg, which the servo plays as -145 deg. The ANFIS's map runs on past 180 deg
+    (its target is the desired heading's turn nearest its output), so the aim walks across the
+    seam. A target at the far end of the map's range (-165 deg for 195) was averaged with those
+    beside the near end, and the aim stalled by the seam: at 157 deg here for thesis_2x2_3words,
+    and for 935 putts on Fig. 4.8's seed 46."""
+    learner = agent(name)
+    state = TABLE3_STATE.copy()
+    state[3] = 175.0
+    for putt in range(300):
+        yaw = learner.act(state, explore=False)["direction"].command
+        bend_deg = 0.0 if putt < 60 else 40.0
+        miss = (yaw - bend_deg - 175.0 + 180.0) % 360.0 - 180.0
+        learner.learn(state, rewards={"strength": -1.0, "direction": -1.0}, stop_reason="at_rest",
+                      putt_length_m=4.0, rolled_along_m=4.2, miss_bearing_deg=miss)
+    assert learner.act(state, explore=False)["direction"].command == pytest.approx(-145.0, abs=2.0)
+
+
 def test_context_inputs_let_one_map_hold_two_greens():
     """`general` feeds grass and hill to the strength ANFIS: it starts as the flat prior everywhere,
     and what it learns on a slow green moves the command on a fast green much less."""
