@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from controllers.presets import load_preset
-from putter.green_maker import make_random_green
+from putter.green_maker import draw_green, make_random_green
 from putter.greens import load_green, resolve_green
 from putter.sim import PuttSimulator
 from putter.training import make_agent, make_env, run_training
@@ -68,6 +68,16 @@ EXPERIMENTS = {
 def random_green_for(seed: int, index: int = 0):
     """The run's random green: drawn from (seed, index) alone."""
     return make_random_green(np.random.default_rng([seed, index]), name=f"random_{seed}_{index}")
+
+
+def hilliest_first(experiment: Experiment, seeds: list[int]) -> list[int]:
+    """The order to start runs in: on random greens, the highest hill first, since the hills take the
+    most putts (RESULTS, Table 5 by hill height) and a long run started last sets the wall time
+    (longest-first scheduling). Only the hill's height is drawn, not the green. Results do not depend
+    on the order."""
+    if experiment.green or experiment.pretrain_greens:
+        return list(seeds)
+    return sorted(seeds, key=lambda seed: -draw_green(np.random.default_rng([seed, 0])).hill_height_m)
 
 
 def train_on(green, preset, agent_seed: int, *, episodes: int, max_putts: int, agent=None, putt_log=None,
@@ -150,7 +160,8 @@ def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path
     """Run seeds first_seed .. first_seed+runs-1 that `out/runs.csv` lacks, appending rows as they finish."""
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
-    todo = [s for s in range(first_seed, first_seed + runs) if s not in finished_seeds(csv_path)]
+    done = finished_seeds(csv_path)
+    todo = hilliest_first(experiment, [s for s in range(first_seed, first_seed + runs) if s not in done])
     new_file = not csv_path.exists() or csv_path.stat().st_size == 0
     if not new_file and not csv_path.read_bytes().endswith(b"\n"):
         with open(csv_path, "a") as f:

@@ -73,6 +73,15 @@ def test_experiment_appends_each_run_and_resumes_without_redoing(tmp_path, monke
         assert tuple(csv.DictReader(f).fieldnames) == RUN_COLUMNS
 
 
+def test_runs_start_hilliest_first_on_random_greens_and_in_seed_order_on_a_fixed_one():
+    from putter.experiments import hilliest_first
+
+    order = hilliest_first(EXPERIMENTS["table5"], list(range(20)))
+    heights = [float(random_green_for(seed).notes.split("height ")[1].split(" m")[0]) for seed in order]
+    assert sorted(order) == list(range(20)) and heights == sorted(heights, reverse=True)
+    assert hilliest_first(EXPERIMENTS["transfer"], [3, 1, 2]) == [3, 1, 2]
+
+
 def test_killed_experiment_resumes_and_loses_no_run(tmp_path):
     out = tmp_path / "exp"
     command = [sys.executable, "-m", "putter.cli", "experiment", "table5", "--preset", "tuned", "--runs", "4",
