@@ -4,12 +4,19 @@ import mujoco
 import numpy as np
 import pytest
 
-from putter.rules import CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
+from putter.rules import BALL_MASS_KG, BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
 from putter.scene import ROLL_CONTACTS, SceneSettings
 from putter.sim import PuttSimulator, StopReason
 from tests.conftest import flat_green
 
 STIMP_RELEASE_M = (2.5, 0.5)
+
+
+def test_the_ball_is_a_regulation_ball(short_flat_sim):
+    """Rules of Golf: at most 45.93 g and at least 42.67 mm across; the MJCF's ball is both limits."""
+    model, ball = short_flat_sim.model, short_flat_sim.scene.ball_geom
+    assert model.geom_size[ball][0] == pytest.approx(BALL_RADIUS_M)
+    assert model.body_mass[model.geom_bodyid[ball]] == pytest.approx(BALL_MASS_KG)
 
 
 @pytest.mark.parametrize("roll_contact", ROLL_CONTACTS)
