@@ -62,6 +62,15 @@ def load_state(path, *, kind):
     return state
 
 
+def restore_from(path, restore, state):
+    """`restore(state)`, with a state that does not fit (KeyError, ValueError, TypeError) reported as
+    a LearnedFileError naming `path`."""
+    try:
+        return restore(state)
+    except (KeyError, ValueError, TypeError) as error:
+        raise LearnedFileError(f"{path}: {error.args[0] if error.args else error}") from None
+
+
 def check_state(state, expected):
     """Check `state` has every key of `expected` ({name: shape or None}) with matching array shapes."""
     missing = sorted(set(expected) - set(state))

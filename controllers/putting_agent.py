@@ -391,8 +391,4 @@ class PuttingAgent:
         """Load what `save` wrote: q-values, ANFIS parameters, the correctors' and the planner's memory,
         and the random state. A file that is not one, or was learned with another preset, raises
         persistence.LearnedFileError naming it."""
-        state = persistence.load_state(path, kind=self.KIND)
-        try:
-            self.load_state_dict(state)
-        except (KeyError, ValueError, TypeError) as error:
-            raise persistence.LearnedFileError(f"{path}: {error.args[0] if error.args else error}") from None
+        persistence.restore_from(path, self.load_state_dict, persistence.load_state(path, kind=self.KIND))

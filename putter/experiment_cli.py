@@ -12,6 +12,7 @@ from putter.run_dirs import RunDirectoryError, claim_run_directory
 
 # The settings that shape a directory's rows: re-running there with others would mix two experiments.
 FIXED_SETTINGS = ("experiment", "episodes", "max_putts", "preset")
+UNKNOWN_IF_NONE = ("episodes", "max_putts")  # directories of session 8 and before recorded the defaults as None
 
 
 def _progress(total: int):
@@ -45,7 +46,8 @@ def _run_generalize(args, experiment, out: Path) -> None:
     claim_run_directory(out, {"experiment": experiment.name, "heldout": args.runs,
                               "train_greens": experiment.train_greens, "agent_seed": args.first_seed,
                               "max_putts": max_putts, "preset": preset.to_dict()},
-                        fixed=(*FIXED_SETTINGS, "train_greens", "agent_seed"), ignore=("preset.source",))
+                        fixed=(*FIXED_SETTINGS, "train_greens", "agent_seed"), ignore=("preset.source",),
+                        unknown_if_none=UNKNOWN_IF_NONE)
     table = run_generalize(preset_name=preset_name, heldout=args.runs, workers=args.workers, out=out,
                            train_greens=experiment.train_greens, max_putts=max_putts, seed=args.first_seed)
     print(experiment.title)
@@ -64,7 +66,7 @@ def run_experiment_command(args, out: Path) -> None:
                "rerun_every": args.rerun_every or 1}
     claim_run_directory(out, {"experiment": experiment.name, "runs": args.runs, "workers": args.workers,
                               "first_seed": args.first_seed, **options, "preset": preset.to_dict()},
-                        fixed=FIXED_SETTINGS, ignore=("preset.source",))
+                        fixed=FIXED_SETTINGS, ignore=("preset.source",), unknown_if_none=UNKNOWN_IF_NONE)
 
     summaries = {}
     for variant, variant_options in (experiment.variants or {"": {}}).items():

@@ -174,7 +174,6 @@ def add_recording_arguments(parser: argparse.ArgumentParser, *, streams: bool = 
                             "you pass 0.0.0.0); keeps serving after the run until Ctrl-C")
 
 
-
 def check_rrd_path(path: str | os.PathLike, *, flag: str = "--rerun") -> Path:
     """Raise RecordingError unless `path` names a writable .rrd file; touches nothing."""
     path = Path(path)

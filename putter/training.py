@@ -22,7 +22,7 @@ from controllers.roll_planner import PuttPath
 from putter.env import PuttingEnv
 from putter.rewards import RewardShape
 from putter.rules import BALL_RADIUS_M
-from putter.run_dirs import RunDirectoryError, claim_run_directory
+from putter.run_dirs import RunDirectoryError, check_run_directory, write_run_config
 from putter.sim import PuttSimulator
 
 CHECKPOINT_FILE = "checkpoint.npz"
@@ -144,10 +144,11 @@ def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_p
     simulator = PuttSimulator(green)
     env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
     agent = make_agent(preset, simulator, seed)
-    config = {"green": str(green.source) if green.source else green.name, "seed": seed, "episodes": episodes,
+    config = {"green": str(Path(green.source).resolve()) if green.source else green.name, "seed": seed,
+              "episodes": episodes,
               "max_putts": max_putts, "load": str(load) if load else None, "save": str(save) if save else None,
               "preset": preset.to_dict(), "states": env.states.tolist()}
-    claim_run_directory(out, config, fixed=("green", "seed", "max_putts", "load", "preset", "states"),
+    check_run_directory(out, config, fixed=("green", "seed", "max_putts", "load", "preset", "states"),
                         ignore=("preset.source",))
     checkpoint = out / CHECKPOINT_FILE
     done = _load_checkpoint(checkpoint, agent) if checkpoint.exists() else None
@@ -155,6 +156,7 @@ def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_p
         agent.load(load)
     if done is not None and len(done.putts_per_episode) > episodes:
         raise RunDirectoryError(f"--episodes: {out} already holds {len(done.putts_per_episode)} episodes of this run")
+    write_run_config(out, config)  # only once everything above has been accepted
     if recorder is not None:
         recorder.log_green(green, simulator.scene)
     with _open_putt_log(out / PUTT_LOG_FILE, 0 if done is None else done.total_putts) as log:
@@ -170,8 +172,8 @@ def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_p
             save.parent.mkdir(parents=True, exist_ok=True)
             agent.save(save)
         except OSError as error:
-            raise RunDirectoryError(f"--save: {save}: cannot write ({error.strerror or error}); the learned data "
-                                    f"is also in {checkpoint}, which --load reads") from None
+            raise RunDirectoryError(f"--save: {save}: cannot write ({error.strerror or error}); the run is kept in "
+                                    f"{out}: the same command with a writable --save writes it") from None
     return result
 
 
@@ -186,13 +188,14 @@ def _save_checkpoint(path: Path, agent: PuttingAgent, so_far: TrainingResult) ->
 
 def _load_checkpoint(path: Path, agent: PuttingAgent) -> TrainingResult:
     state = persistence.load_state(path, kind=CHECKPOINT_KIND)
-    try:
+
+    def restore(state):
         agent.load_state_dict({key[len("agent."):]: value for key, value in state.items() if key.startswith("agent.")})
         episodes = state["episodes"]
         return TrainingResult([int(n) for n in episodes["putts_per_episode"]],
                               [bool(h) for h in episodes["holed_per_episode"]])
-    except (KeyError, ValueError, TypeError) as error:
-        raise persistence.LearnedFileError(f"{path}: {error.args[0] if error.args else error}") from None
+
+    return persistence.restore_from(path, restore, state)
 
 
 def _open_putt_log(path: Path, keep_lines: int):

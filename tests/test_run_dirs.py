@@ -8,9 +8,10 @@ import pytest
 from controllers.persistence import LearnedFileError
 from controllers.presets import load_preset
 from putter.cli import main
-from putter.experiments import run_recording_path
+from putter.experiments import random_green_for, run_recording_path
 from putter.greens import load_green, resolve_green
 from putter.run_dirs import RunDirectoryError, claim_run_directory
+from putter.sim import PuttSimulator
 from putter.training import CHECKPOINT_FILE, PUTT_LOG_FILE, train_to_directory
 
 TRAIN = ["train", "--green", "single_hill", "--preset", "thesis_2x2_3words", "--seed", "0", "--max-putts", "50"]
@@ -29,7 +30,7 @@ def one_line_error(capsys, argv, *needles):
     return err
 
 
-def test_a_stopped_training_run_resumes_with_the_putts_of_one_never_stopped(tmp_path, capsys):
+def test_a_stopped_training_run_resumes_with_the_putts_of_one_never_stopped(tmp_path, capsys, monkeypatch):
     assert cli([*TRAIN, "--episodes", "3", "--out", tmp_path / "straight"]) == 0
     straight = (tmp_path / "straight" / PUTT_LOG_FILE).read_text()
     assert cli([*TRAIN, "--episodes", "2", "--out", tmp_path / "resumed"]) == 0
@@ -38,13 +39,29 @@ def test_a_stopped_training_run_resumes_with_the_putts_of_one_never_stopped(tmp_
     with open(log, "a") as f:  # the putts of an episode that was killed part-way, the last one cut short
         f.write('{"episode": 3, "putt": 99}\n{"episode": 3, "pu')
     capsys.readouterr()
+    played = []
+    real_putt = PuttSimulator.putt
+    monkeypatch.setattr(PuttSimulator, "putt", lambda sim, *a: played.append(a) or real_putt(sim, *a))
     assert cli([*TRAIN, "--episodes", "3", "--out", tmp_path / "resumed"]) == 0
+    assert len(played) == 1  # episode 3 alone: the first two came from the checkpoint
     assert log.read_text() == straight and straight.startswith(first_two) and len(straight) > len(first_two)
     assert "putts per episode: 22 1 1" in capsys.readouterr().out
     summary = json.loads((tmp_path / "resumed" / "summary.json").read_text())
     assert summary == json.loads((tmp_path / "straight" / "summary.json").read_text())
     assert cli([*TRAIN, "--episodes", "3", "--out", tmp_path / "resumed"]) == 0  # finished: nothing more to do
     assert log.read_text() == straight
+
+
+def test_a_planner_resumes_with_its_slope_model_and_launches(tmp_path):
+    """tuned's planner carries its fitted slope model and launch map from episode to episode (the
+    first episode's 3 putts do not hole this green): a resumed run plays the putts of an
+    uninterrupted one. A checkpoint without the planner's arrays fails this."""
+    green, preset = random_green_for(2), load_preset("tuned")
+    train_to_directory(green, preset, seed=5, episodes=3, max_putts=3, out=tmp_path / "straight")
+    train_to_directory(green, preset, seed=5, episodes=1, max_putts=3, out=tmp_path / "resumed")
+    train_to_directory(green, preset, seed=5, episodes=3, max_putts=3, out=tmp_path / "resumed")
+    straight, resumed = ((tmp_path / run / PUTT_LOG_FILE).read_text() for run in ("straight", "resumed"))
+    assert resumed == straight and straight.count("\n") == 5  # 3, then 1 and 1
 
 
 def test_a_training_directory_refuses_a_run_with_other_settings(tmp_path, capsys):
@@ -77,13 +94,28 @@ def test_an_experiment_directory_refuses_other_settings_and_resumes_the_same(tmp
 
 
 def test_an_older_directory_that_recorded_defaults_as_none_still_resumes(tmp_path):
-    config = {"experiment": "table5", "episodes": None, "preset": {"name": "tuned", "fql": {"epsilon": 0.01}}}
+    config = {"experiment": "table5", "episodes": None, "load": None, "preset": {"name": "tuned", "fql": {"epsilon": 0.01}}}
     (tmp_path / "config.json").write_text(json.dumps(config))
-    claim_run_directory(tmp_path, {**config, "episodes": 20}, fixed=("experiment", "episodes", "preset"))
+    fixed = ("experiment", "episodes", "load", "preset")
+    claim_run_directory(tmp_path, {**config, "episodes": 20, "preset": {**config["preset"], "added_later": 1}},
+                        fixed=fixed, unknown_if_none=("episodes",))
+    with pytest.raises(RunDirectoryError, match=r"load = null, not \"x.npz\""):  # a None that was recorded as such
+        claim_run_directory(tmp_path, {**config, "episodes": 20, "load": "x.npz"}, fixed=fixed)
     (tmp_path / "config.json").write_text(json.dumps({"preset": "tuned"}))  # generalize recorded the name alone
     claim_run_directory(tmp_path, config, fixed=("preset",))
     with pytest.raises(RunDirectoryError, match=r"preset.fql.epsilon = 0.01, not 0.5"):
         claim_run_directory(tmp_path, {"preset": {"name": "tuned", "fql": {"epsilon": 0.5}}}, fixed=("preset",))
+    (tmp_path / "config.json").write_text("[]")
+    with pytest.raises(RunDirectoryError, match="not a putter run's configuration"):
+        claim_run_directory(tmp_path, config, fixed=("preset",))
+
+
+def test_a_start_that_fails_leaves_the_directory_free(tmp_path, capsys):
+    out, bad = tmp_path / "run", tmp_path / "bad.npz"
+    bad.write_bytes(b"not an npz")
+    one_line_error(capsys, [*TRAIN, "--episodes", "1", "--out", out, "--load", bad], str(bad))
+    assert not (out / "config.json").exists()
+    assert cli([*TRAIN, "--episodes", "1", "--out", out]) == 0
 
 
 @pytest.mark.parametrize("contents, problem", [
