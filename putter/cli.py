@@ -142,6 +142,10 @@ def _cmd_experiment(args) -> None:
 
     if args.name not in EXPERIMENTS:
         raise UsageError(f"experiment: {args.name!r} is not one of {', '.join(EXPERIMENTS)}")
+    if EXPERIMENTS[args.name].train_greens:
+        for flag, value in (("--episodes", args.episodes), ("--rerun", args.rerun)):
+            if value is not None:
+                raise UsageError(f"{flag}: generalize plays one episode per held-out green and records none")
     out = _writable_path("--out", args.out)
     if args.rerun is not None:
         from putter.recording import check_rrd_path

@@ -8,7 +8,7 @@ from pathlib import Path
 from controllers.presets import load_preset
 from putter import figures
 from putter.experiments import EXPERIMENTS, format_table, make_figures, run_experiment, summarise, write_summary
-from putter.run_dirs import RunDirectoryError, claim_run_directory
+from putter.run_dirs import claim_run_directory
 
 # The settings that shape a directory's rows: re-running there with others would mix two experiments.
 FIXED_SETTINGS = ("experiment", "episodes", "max_putts", "preset")
@@ -37,9 +37,6 @@ def format_baselines(summaries: dict) -> str:
 def _run_generalize(args, experiment, out: Path) -> None:
     from putter.generalize import format_bins, run_generalize
 
-    for flag, value in (("--episodes", args.episodes), ("--rerun", args.rerun)):
-        if value is not None:
-            raise RunDirectoryError(f"{flag}: generalize plays one episode per held-out green and records none")
     preset_name = args.preset or experiment.preset
     preset = load_preset(preset_name)  # a bad preset fails before any run
     max_putts = args.max_putts or experiment.max_putts

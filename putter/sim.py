@@ -18,7 +18,7 @@ import numpy as np
 from putter.plane_roll import KERNEL, CompiledPlaneRoll, Stop
 from putter.greens import GreenError
 from putter.rules import BALL_DIAMETER_M, BALL_RADIUS_M, CUP_RADIUS_M
-from putter.scene import BACKSWING_RAD, Scene, SceneSettings, build_scene, rolling_friction_for_stimp
+from putter.scene import BACKSWING_RAD, Scene, SceneSettings, build_scene
 
 SAMPLE_STEPS = 10  # one trajectory sample (and stop check) per 10 ms of simulated time
 STRIKE_ZONE_RAD = 0.002  # within this swing angle of the ball (the head meets it at 0), step at the strike timestep
@@ -131,10 +131,10 @@ def path_miss_of(start_xy, hole_xy, path_xy) -> tuple[float, float]:
     return furthest - length, miss_of(start, hole, nearest)[1]
 
 
-def _check_the_ball_rests_at_the_start(green, settings: SceneSettings) -> None:
+def _check_the_ball_rests_at_the_start(green, rolling_friction: float) -> None:
     """A ball stays put only where the slope is below rolling friction / ball radius (8.0 % at stimp
     10); steeper, it would roll away before the putter reaches it. Raises GreenError (start_m)."""
-    limit = rolling_friction_for_stimp(green.stimp_ft, settings.roll_contact) / BALL_RADIUS_M
+    limit = rolling_friction / BALL_RADIUS_M
     slope = green.slope_at(green.start_m)
     if slope >= limit:
         where = green.source if green.source is not None else f"<green {green.name!r}>"
@@ -164,8 +164,8 @@ class PuttSimulator:
     def __init__(self, green, *, settings: SceneSettings = SceneSettings(), time_limit_s: float = 30.0,
                  rest_speed_mps: float = 0.005, rest_duration_s: float = 0.3, result_cache_size: int = 64,
                  compiled_roll: bool = True):
-        _check_the_ball_rests_at_the_start(green, settings)
         self.scene: Scene = build_scene(green, settings)
+        _check_the_ball_rests_at_the_start(green, self.scene.rolling_friction)
         self.green = green
         self.model = self.scene.model
         self.data = mujoco.MjData(self.model)

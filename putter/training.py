@@ -145,9 +145,8 @@ def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_p
     env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
     agent = make_agent(preset, simulator, seed)
     config = {"green": str(Path(green.source).resolve()) if green.source else green.name, "seed": seed,
-              "episodes": episodes,
-              "max_putts": max_putts, "load": str(load) if load else None, "save": str(save) if save else None,
-              "preset": preset.to_dict(), "states": env.states.tolist()}
+              "episodes": episodes, "max_putts": max_putts, "load": str(load) if load else None,
+              "save": str(save) if save else None, "preset": preset.to_dict(), "states": env.states.tolist()}
     check_run_directory(out, config, fixed=("green", "seed", "max_putts", "load", "preset", "states"),
                         ignore=("preset.source",))
     checkpoint = out / CHECKPOINT_FILE
