@@ -12,10 +12,15 @@ import numpy as np
 
 FORMAT_VERSION = 1
 _META = "__meta__"
+ABSENT = object()  # first_difference: a key one side lacks
 
 
 class LearnedFileError(ValueError):
     """A learned file that cannot be read, or does not fit the learner: "<path>: <problem>"."""
+
+
+class PresetMismatchError(LearnedFileError):
+    """A learned file that records another preset than the learner's."""
 
 
 def save_state(path, state, *, kind):
@@ -69,6 +74,46 @@ def restore_from(path, restore, state):
         return restore(state)
     except (KeyError, ValueError, TypeError) as error:
         raise LearnedFileError(f"{path}: {error.args[0] if error.args else error}") from None
+
+
+def check_preset(path, recorded, preset: dict, *, ignore=("source",)) -> None:
+    """Raise PresetMismatchError unless `recorded` (a learned file's preset: a dict, or its JSON
+    text) equals `preset` in every field but those in `ignore` (where each was read from)."""
+    if isinstance(recorded, str):
+        try:
+            recorded = json.loads(recorded)
+        except ValueError:
+            recorded = None
+    if not isinstance(recorded, dict):
+        raise PresetMismatchError(f"{path}: records no preset to compare with {preset.get('name')!r}")
+    difference = first_difference(recorded, json.loads(json.dumps(preset)), ignore=ignore)
+    if difference is not None:
+        name, there, here = difference
+        raise PresetMismatchError(f"{path}: learned with preset {recorded.get('name')!r}, not {preset.get('name')!r} "
+                                  f"({name} = {short_json(there)}, not {short_json(here)})")
+
+
+def first_difference(there, here, *, ignore=(), name=""):
+    """The first (dotted name, there, here) where two JSON values differ, or None. Dicts are
+    compared key by key ("format", "kind" and "name" first, then sorted): a key that one side lacks
+    differs, its value there ABSENT; the dotted names in `ignore` are not compared."""
+    if name in ignore:
+        return None
+    if isinstance(there, dict) and isinstance(here, dict):
+        first = {"format": 0, "kind": 1, "name": 2}
+        for key in sorted(set(there) | set(here), key=lambda k: (first.get(k, 3), k)):
+            difference = first_difference(there.get(key, ABSENT), here.get(key, ABSENT), ignore=ignore,
+                                          name=f"{name}.{key}" if name else key)
+            if difference is not None:
+                return difference
+        return None
+    return None if there == here else (name, there, here)
+
+
+def short_json(value, limit=60) -> str:
+    """`value` as JSON, cut to `limit` characters; ABSENT as "(none)"."""
+    text = "(none)" if value is ABSENT else json.dumps(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def check_state(state, expected):

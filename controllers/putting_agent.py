@@ -387,8 +387,12 @@ class PuttingAgent:
     def save(self, path) -> None:
         persistence.save_state(path, self.state_dict(), kind=self.KIND)
 
-    def load(self, path) -> None:
+    def load(self, path, *, any_preset: bool = False) -> None:
         """Load what `save` wrote: q-values, ANFIS parameters, the correctors' and the planner's memory,
-        and the random state. A file that is not one, or was learned with another preset, raises
-        persistence.LearnedFileError naming it."""
-        persistence.restore_from(path, self.load_state_dict, persistence.load_state(path, kind=self.KIND))
+        and the random state. A file that is not one, or does not fit this preset's shapes, raises
+        persistence.LearnedFileError naming it; one learned with another preset (any field but its
+        path) raises persistence.PresetMismatchError unless `any_preset`."""
+        state = persistence.load_state(path, kind=self.KIND)
+        if not any_preset:
+            persistence.check_preset(path, state.get("preset"), self.preset.to_dict())
+        persistence.restore_from(path, self.load_state_dict, state)

@@ -56,6 +56,10 @@ def _cmd_greens_make(args) -> None:
         raise UsageError(f"--out: {out}: the sidecar path must end in .toml")
     if not out.parent.is_dir():
         raise UsageError(f"--out: {out.parent}: no such directory")
+    from putter.run_dirs import check_output_file
+
+    for path in (out, out.with_suffix(f".{args.format}")):  # both, before either is written
+        check_output_file("--out", path)
     green = make_random_green(np.random.default_rng(args.seed), name=args.name or out.stem)
     try:
         path = save_green(green, out, heightfield_format=args.format)
@@ -122,14 +126,9 @@ def _cmd_train(args) -> None:
     load = _existing_file("--load", args.load)
     save = _writable_path("--save", args.save, suffix=".npz")
     out = _writable_path("--out", args.out or f"runs/train_{green.name}_{preset.name}_seed{args.seed}")
-    recorder = open_recorder(args, application_id="putter_train")
-    if recorder is None:
-        result = train_to_directory(green, preset, seed=args.seed, episodes=args.episodes,
-                                    max_putts=args.max_putts, out=out, load=load, save=save)
-    else:
-        with recorder:  # a failed run closes the stream at once instead of serving on
-            result = train_to_directory(green, preset, seed=args.seed, episodes=args.episodes,
-                                        max_putts=args.max_putts, out=out, load=load, save=save, recorder=recorder)
+    result = train_to_directory(green, preset, seed=args.seed, episodes=args.episodes, max_putts=args.max_putts,
+                                out=out, load=load, save=save, load_any_preset=args.load_any_preset,
+                                open_recorder=lambda: open_recorder(args, application_id="putter_train"))
     print(f"putts per episode: {' '.join(map(str, result.putts_per_episode))}")
     print(f"first hole-in-one in episode {result.holed_in_episode} after {result.putts_before_first_hole} putts"
           if result.holed_in_episode else "no hole-in-one")
@@ -198,6 +197,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="episodes at most (default 20); each ends at a hole-in-one")
     train.add_argument("--max-putts", type=positive_int, default=1000, help="putts per episode at most (default 1000)")
     train.add_argument("--load", default=None, help="learned data (.npz) to start from")
+    train.add_argument("--load-any-preset", action="store_true",
+                       help="--load a file learned with another preset of the same shapes")
     train.add_argument("--save", default=None, help="where to save the learned data (.npz)")
     train.add_argument("--out", default=None, help="results directory (default runs/train_GREEN_PRESET_seedS); "
                        "re-running the same command resumes after its last finished episode")
@@ -235,14 +236,18 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
     except SystemExit as exit_:  # --help, or a bad argument (reported by _Parser.error)
         return exit_.code
+    from putter.workers import Terminated, exit_code, sigterm_interrupts
+
     try:
-        args.func(args)
+        with sigterm_interrupts():  # SIGTERM stops a command as Ctrl-C does
+            args.func(args)
     except _user_errors() as error:
         print(f"putter: error: {error}", file=sys.stderr)
         return USAGE_ERROR_EXIT
-    except KeyboardInterrupt:
-        print("putter: interrupted (train and experiment resume when the same command is run again)", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as interrupt:
+        print(f"putter: {'terminated' if isinstance(interrupt, Terminated) else 'interrupted'} (train and experiment "
+              "resume when the same command is run again)", file=sys.stderr)
+        return exit_code(interrupt)
     except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0

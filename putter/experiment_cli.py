@@ -7,12 +7,17 @@ from pathlib import Path
 
 from controllers.presets import load_preset
 from putter import figures
-from putter.experiments import EXPERIMENTS, format_table, make_figures, run_experiment, summarise, write_summary
-from putter.run_dirs import claim_run_directory
+from putter.experiments import (EXPERIMENTS, format_table, make_figures, run_experiment, run_recording_path, summarise,
+                                write_summary)
+from putter.greens import load_green, resolve_green
+from putter.run_dirs import (check_output_file, file_sha256, green_inputs, owned_run_directory, run_config,
+                             write_run_config)
 
-# The settings that shape a directory's rows: re-running there with others would mix two experiments.
-FIXED_SETTINGS = ("experiment", "episodes", "max_putts", "preset")
-UNKNOWN_IF_NONE = ("episodes", "max_putts")  # directories of session 8 and before recorded the defaults as None
+# The settings that may differ when a directory is resumed; every other one shapes its rows, and
+# another value would mix two experiments. More runs add rows; the seeds are the rows' keys; the
+# same preset read from another path is compared by its content (inputs.preset).
+FREE_SETTINGS = ("runs", "workers", "first_seed", "rerun_path", "rerun_every", "preset.source")
+GENERALIZE_FREE_SETTINGS = ("heldout", "workers", "preset.source")
 
 
 def _progress(total: int):
@@ -34,19 +39,30 @@ def format_baselines(summaries: dict) -> str:
     return "\n".join(lines) + "\n(putts in the first episode; a run that never holed counts its putt budget)"
 
 
+def _inputs(experiment, preset) -> dict[str, str]:
+    """SHA-256 of every file the experiment reads: its presets and its fixed green."""
+    inputs = {"preset": file_sha256(preset.source)}
+    for variant, options in experiment.variants.items():
+        if "preset_name" in options:
+            inputs[f"preset_{variant}"] = file_sha256(load_preset(options["preset_name"]).source)
+    if experiment.green:
+        inputs.update(green_inputs(load_green(resolve_green(experiment.green))))
+    return inputs
+
+
 def _run_generalize(args, experiment, out: Path) -> None:
     from putter.generalize import format_bins, run_generalize
 
     preset_name = args.preset or experiment.preset
     preset = load_preset(preset_name)  # a bad preset fails before any run
     max_putts = args.max_putts or experiment.max_putts
-    claim_run_directory(out, {"experiment": experiment.name, "heldout": args.runs,
-                              "train_greens": experiment.train_greens, "agent_seed": args.first_seed,
-                              "max_putts": max_putts, "preset": preset.to_dict()},
-                        fixed=(*FIXED_SETTINGS, "train_greens", "agent_seed"), ignore=("preset.source",),
-                        unknown_if_none=UNKNOWN_IF_NONE)
-    table = run_generalize(preset_name=preset_name, heldout=args.runs, workers=args.workers, out=out,
-                           train_greens=experiment.train_greens, max_putts=max_putts, seed=args.first_seed)
+    config = run_config(f"experiment {experiment.name}", {
+        "heldout": args.runs, "workers": args.workers, "train_greens": experiment.train_greens,
+        "agent_seed": args.first_seed, "max_putts": max_putts, "preset": preset.to_dict()}, _inputs(experiment, preset))
+    with owned_run_directory(out, config, free=GENERALIZE_FREE_SETTINGS):
+        write_run_config(out, config)
+        table = run_generalize(preset_name=preset_name, heldout=args.runs, workers=args.workers, out=out,
+                               train_greens=experiment.train_greens, max_putts=max_putts, seed=args.first_seed)
     print(experiment.title)
     print(format_bins(table))
     print(f"results: {out}")
@@ -61,10 +77,19 @@ def run_experiment_command(args, out: Path) -> None:
     options = {"preset_name": args.preset, "episodes": args.episodes or experiment.episodes,
                "max_putts": args.max_putts or experiment.max_putts, "rerun_path": args.rerun,
                "rerun_every": args.rerun_every or 1}
-    claim_run_directory(out, {"experiment": experiment.name, "runs": args.runs, "workers": args.workers,
-                              "first_seed": args.first_seed, **options, "preset": preset.to_dict()},
-                        fixed=FIXED_SETTINGS, ignore=("preset.source",), unknown_if_none=UNKNOWN_IF_NONE)
+    config = run_config(f"experiment {experiment.name}", {
+        "runs": args.runs, "workers": args.workers, "first_seed": args.first_seed, "episodes": options["episodes"],
+        "max_putts": options["max_putts"], "rerun_path": args.rerun, "rerun_every": options["rerun_every"],
+        "preset": preset.to_dict()}, _inputs(experiment, preset))
+    with owned_run_directory(out, config, free=FREE_SETTINGS):
+        if args.rerun is not None:
+            for variant in experiment.variants or {"": {}}:
+                check_output_file("--rerun", run_recording_path(args.rerun, args.first_seed, variant))
+        write_run_config(out, config)
+        _run_variants(args, experiment, out, preset_name, options)
 
+
+def _run_variants(args, experiment, out: Path, preset_name: str, options: dict) -> None:
     summaries = {}
     for variant, variant_options in (experiment.variants or {"": {}}).items():
         target = out / variant if variant else out

@@ -7,13 +7,13 @@ as it finishes. Re-running the same command resumes: finished seeds are skipped.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import json
-import multiprocessing
 import statistics
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +23,7 @@ from putter.green_maker import draw_green, make_random_green
 from putter.greens import load_green, resolve_green
 from putter.sim import PuttSimulator
 from putter.training import make_agent, make_env, run_training
+from putter.workers import worker_pool
 
 RUN_COLUMNS = ("seed", "first_episode_putts", "total_putts", "holed_in_episode", "putts_before_first_hole",
                "putts_per_episode", "putt_length_m", "stimp_ft", "hill_height", "seconds")
@@ -131,11 +132,33 @@ def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None
 
 
 def read_runs(csv_path: Path) -> list[dict]:
-    """The complete rows of runs.csv; a line cut short by a kill mid-write is ignored (its run is redone)."""
+    """The complete rows of a results CSV; a line cut short by a kill mid-write is ignored (its run is redone)."""
     if not csv_path.exists():
         return []
     with open(csv_path, newline="") as f:
-        return [row for row in csv.DictReader(f) if None not in row and None not in row.values() and row["seconds"]]
+        reader = csv.DictReader(f)
+        return [row for row in reader if None not in row and None not in row.values() and row[reader.fieldnames[-1]]]
+
+
+@contextlib.contextmanager
+def appending_rows(csv_path: Path, columns: tuple[str, ...]):
+    """Within: `keep(row)` appends one row to `csv_path` and flushes it (the header first in a new
+    file); a line that a kill cut short is ended first, and read_runs skips it."""
+    new_file = not csv_path.exists() or csv_path.stat().st_size == 0
+    if not new_file and not csv_path.read_bytes().endswith(b"\n"):
+        with open(csv_path, "a") as f:
+            f.write("\n")
+    with open(csv_path, "a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=columns)
+        if new_file:
+            writer.writeheader()
+            f.flush()
+
+        def keep(row):
+            writer.writerow(row)
+            f.flush()
+
+        yield keep
 
 
 def nelder_mead_row(seed: int, green, preset, *, max_putts: int, started: float) -> dict:
@@ -157,24 +180,15 @@ def finished_seeds(csv_path: Path) -> set[int]:
 
 def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path, first_seed: int = 0,
                    on_row=None, **run_options) -> list[dict]:
-    """Run seeds first_seed .. first_seed+runs-1 that `out/runs.csv` lacks, appending rows as they finish."""
+    """Run seeds first_seed .. first_seed+runs-1 that `out/runs.csv` lacks, appending rows as they
+    finish; a signal stops the workers at once and keeps the rows written (putter.workers)."""
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
     done = finished_seeds(csv_path)
     todo = hilliest_first(experiment, [s for s in range(first_seed, first_seed + runs) if s not in done])
-    new_file = not csv_path.exists() or csv_path.stat().st_size == 0
-    if not new_file and not csv_path.read_bytes().endswith(b"\n"):
-        with open(csv_path, "a") as f:
-            f.write("\n")  # end a line cut short by a kill; read_runs ignores it
-    with open(csv_path, "a", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=RUN_COLUMNS)
-        if new_file:
-            writer.writeheader()
-            f.flush()
-
+    with appending_rows(csv_path, RUN_COLUMNS) as write:
         def keep(row):
-            writer.writerow(row)
-            f.flush()
+            write(row)
             if on_row is not None:
                 on_row(row)
 
@@ -182,8 +196,7 @@ def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path
             for seed in todo:
                 keep(run_one(experiment, seed, **run_options))
         else:
-            context = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            with worker_pool(workers) as pool:
                 futures = [pool.submit(run_one, experiment, seed, **run_options) for seed in todo]
                 for future in as_completed(futures):
                     keep(future.result())

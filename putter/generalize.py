@@ -11,21 +11,20 @@ and appends a row to heldout.csv, so a killed run resumes where it stopped.
 
 from __future__ import annotations
 
-import csv
 import json
-import multiprocessing
+import os
 import statistics
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from controllers.presets import load_preset
-from putter.experiments import train_on
+from putter.experiments import appending_rows, read_runs, train_on
 from putter.green_maker import make_random_green
 from putter.rules import FOOT_M
 from putter.sim import PuttSimulator
 from putter.training import make_agent
+from putter.workers import worker_pool
 
 TRAIN_SEED_BASE = 10_000
 HELDOUT_SEED_BASE = 20_000
@@ -104,30 +103,23 @@ def run_generalize(*, preset_name: str, heldout: int, workers: int, out: Path, t
     out.mkdir(parents=True, exist_ok=True)
     trained = out / "trained.npz"
     if not trained.exists():
-        train_agent(preset_name, train_greens=train_greens, max_putts=max_putts, seed=seed, path=trained)
+        partial = out / "trained.partial.npz"  # replaced at once: a kill leaves no half-written agent
+        train_agent(preset_name, train_greens=train_greens, max_putts=max_putts, seed=seed, path=partial)
+        os.replace(partial, trained)
     csv_path = out / "heldout.csv"
-    done = set()
-    if csv_path.exists():
-        with open(csv_path, newline="") as f:
-            done = {int(r["seed"]) for r in csv.DictReader(f) if None not in r.values()}
+    done = {int(r["seed"]) for r in read_runs(csv_path)}
     todo = [j for j in range(heldout) if j not in done]
-    with open(csv_path, "a", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=HELDOUT_COLUMNS)
-        if not done:
-            writer.writeheader()
-        jobs = ([preset_name] * len(todo), [trained] * len(todo), todo, [max_putts] * len(todo), [seed] * len(todo))
+    with appending_rows(csv_path, HELDOUT_COLUMNS) as keep:
+        jobs = [(preset_name, trained, j, max_putts, seed) for j in todo]
         if workers <= 1:
-            results = map(evaluate, *jobs)
+            for job in jobs:
+                keep(evaluate(*job))
         else:
-            pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
-            results = pool.map(evaluate, *jobs)
-        for row in results:  # in held-out order, each written as soon as it and those before it are done
-            writer.writerow(row)
-            f.flush()
-        if workers > 1:
-            pool.shutdown()
-    with open(csv_path, newline="") as f:
-        rows = [r for r in csv.DictReader(f) if int(r["seed"]) < heldout]
+            with worker_pool(workers) as pool:
+                # in held-out order, each written as soon as it and those before it are done
+                for future in [pool.submit(evaluate, *job) for job in jobs]:
+                    keep(future.result())
+    rows = [r for r in read_runs(csv_path) if int(r["seed"]) < heldout]
     table = summarise_bins(rows)
     (out / "summary.json").write_text(json.dumps({"preset": preset_name, "train_greens": train_greens,
                                                   "heldout": len(rows), "bins": table}, indent=2) + "\n")

@@ -1,17 +1,36 @@
-"""Results directories: each holds one run. Re-running the same command there resumes it; a
-command with other settings is refused before it mixes its results into the old ones."""
+"""Results directories: each holds one run, of one kind, owned by one command at a time.
+
+A directory records its kind (`train`, `experiment NAME`), the format of its files, every
+setting of its run and a SHA-256 of each input file (`inputs`). Re-running the same command
+there resumes it; a command of another kind, with another setting (other than those a caller
+declares free, such as a larger `--episodes`) or with an input file that changed since is
+refused before it writes anything. A directory of an older format, or one that holds files but
+no config.json, is refused too. While a command uses a directory it holds an OS lock on
+DIR/.putter.lock (released when the process ends, however it ends); a second command is refused
+at once."""
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import hashlib
 import json
 import os
+import tempfile
+import tomllib
 from pathlib import Path
 
+from controllers.persistence import ABSENT, first_difference, short_json
+
 CONFIG_FILE = "config.json"
+LOCK_FILE = ".putter.lock"
+RUN_FORMAT = 2  # 2: kind, format and input hashes recorded, every setting compared
+_OURS_BEFORE_CONFIG = {LOCK_FILE, CONFIG_FILE + ".partial"}  # what a start that failed can leave
+_held: dict[str, list] = {}  # realpath -> [lock fd, depth]: a command may take its own lock again
 
 
 class RunDirectoryError(ValueError):
-    """A results directory that cannot be used: one line naming it and the setting."""
+    """A results directory (or another output path) that cannot be used: one line naming it."""
 
 
 def make_run_directory(out: Path, *, flag: str = "--out") -> Path:
@@ -23,61 +42,136 @@ def make_run_directory(out: Path, *, flag: str = "--out") -> Path:
     return out
 
 
-def check_run_directory(out: Path, config: dict, *, fixed: tuple[str, ...], ignore: tuple[str, ...] = (),
-                        unknown_if_none: tuple[str, ...] = ()) -> None:
-    """Raise RunDirectoryError if out/config.json records a run whose `fixed` settings differ from
-    `config`. Not compared: dotted names in `ignore` (e.g. "preset.source", the path a preset was
-    read from), settings that older code did not record, and those in `unknown_if_none` that it
-    recorded as None (its defaults); a preset recorded by name alone is compared by name."""
+def run_config(kind: str, settings: dict, inputs: dict[str, str]) -> dict:
+    """What config.json records: the format, the kind, the settings and the inputs' hashes."""
+    return {"format": RUN_FORMAT, "kind": kind, **settings, "inputs": inputs}
+
+
+@contextlib.contextmanager
+def owned_run_directory(out: Path, config: dict, *, free: tuple[str, ...] = ()):
+    """Within: `out` exists, is ours (empty, or a run of `config`'s kind and settings, the dotted
+    names in `free` aside) and locked against every other process."""
+    with run_directory_lock(out):
+        check_run_directory(out, config, free=free)
+        yield out
+
+
+@contextlib.contextmanager
+def run_directory_lock(out: Path):
+    """Create `out`, refuse it if it holds files that are not a run's, and hold its lock within."""
+    make_run_directory(out)
+    key = os.path.realpath(out)
+    if key in _held:
+        _held[key][1] += 1
+        try:
+            yield out
+        finally:
+            _held[key][1] -= 1
+        return
+    _refuse_foreign(out)
+    try:
+        fd = os.open(out / LOCK_FILE, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+    except OSError as error:
+        raise RunDirectoryError(f"--out: {out}: cannot create its lock file: {error.strerror or error}") from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            owner = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "?"
+            raise RunDirectoryError(f"--out: {out}: in use by another putter command (pid {owner}); wait for it "
+                                    "to end, or pick another --out") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        _refuse_foreign(out)  # again, now that no other command can be writing there
+        _held[key] = [fd, 1]
+        try:
+            yield out
+        finally:
+            del _held[key]
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _refuse_foreign(out: Path) -> None:
+    names = set(os.listdir(out))
+    if CONFIG_FILE not in names and names - _OURS_BEFORE_CONFIG:
+        example = sorted(names - _OURS_BEFORE_CONFIG)[0]
+        raise RunDirectoryError(f"--out: {out}: holds files but no putter run (no {CONFIG_FILE}; e.g. {example}); "
+                                "pick a new or empty directory")
+
+
+def check_run_directory(out: Path, config: dict, *, free: tuple[str, ...] = ()) -> None:
+    """Raise RunDirectoryError unless out/config.json is absent or records a run of this format
+    whose every key equals `config`'s, those named in `free` (dotted, e.g. "preset.source") aside."""
     path = out / CONFIG_FILE
     if not path.exists():
         return
     try:
-        recorded = json.loads(path.read_text())
+        recorded = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as error:
         raise RunDirectoryError(f"{path}: unreadable ({error}); pick another --out") from None
     if not isinstance(recorded, dict):
         raise RunDirectoryError(f"{path}: not a putter run's configuration; pick another --out")
-    wanted = json.loads(json.dumps(config))
-    for key in fixed:
-        if key not in recorded or (key in unknown_if_none and recorded[key] is None):
-            continue
-        difference = _difference(key, recorded[key], wanted.get(key), ignore)
-        if difference is not None:
-            name, there, here = difference
-            raise RunDirectoryError(f"--out: {out}: holds a run with {name} = {_short(there)}, not {_short(here)}; "
-                                    "re-run its own command to resume it, or pick another --out")
+    if recorded.get("format") != RUN_FORMAT:
+        found = short_json(recorded.get("format", 1))
+        raise RunDirectoryError(f"--out: {out}: holds a run of format {found}, and this putter reads format "
+                                f"{RUN_FORMAT} only; pick another --out")
+    difference = first_difference(recorded, json.loads(json.dumps(config)), ignore=free)
+    if difference is None:
+        return
+    name, there, here = difference
+    if name.startswith("inputs.") and there is not ABSENT and here is not ABSENT:
+        raise RunDirectoryError(f"--out: {out}: the {name[len('inputs.'):]} file changed since this run began "
+                                f"(sha256 {there[:12]}... then, {here[:12]}... now); restore it, or pick another --out")
+    raise RunDirectoryError(f"--out: {out}: holds a run with {name} = {short_json(there)}, not "
+                            f"{short_json(here)}; re-run its own command to resume it, or pick another --out")
 
 
 def write_run_config(out: Path, config: dict) -> None:
     """Write out/config.json at once (a kill leaves the old one)."""
     partial = make_run_directory(out) / (CONFIG_FILE + ".partial")
-    partial.write_text(json.dumps(config, indent=2) + "\n")
+    partial.write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
     os.replace(partial, out / CONFIG_FILE)
 
 
-def claim_run_directory(out: Path, config: dict, **check) -> None:
-    """check_run_directory, then write_run_config: for a run that starts right away."""
-    check_run_directory(out, config, **check)
-    write_run_config(out, config)
+# ---- inputs --------------------------------------------------------------------------------------
+
+def file_sha256(path: str | os.PathLike) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as file:
+        for block in iter(lambda: file.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
 
-def _difference(name: str, there, here, ignore: tuple[str, ...]):
-    """The first (dotted name, recorded, wanted) that differs, or None; keys absent from the
-    recorded dicts were not recorded, and are not compared."""
-    if name in ignore:
-        return None
-    if isinstance(there, str) and isinstance(here, dict) and "name" in here:
-        return None if there == here["name"] else (f"{name}.name", there, here["name"])
-    if isinstance(there, dict) and isinstance(here, dict):
-        for key in sorted(there, key=lambda k: (k != "name", k)):  # a name first
-            difference = _difference(f"{name}.{key}", there[key], here.get(key), ignore)
-            if difference is not None:
-                return difference
-        return None
-    return None if there == here else (name, there, here)
+def green_inputs(green) -> dict[str, str]:
+    """SHA-256 of a green's sidecar and heightfield files (none for a green drawn in memory)."""
+    if green.source is None:
+        return {}
+    sidecar = Path(green.source)
+    heightfield = sidecar.parent / tomllib.loads(sidecar.read_text(encoding="utf-8"))["heightfield"]
+    return {"green": file_sha256(sidecar), "heightfield": file_sha256(heightfield)}
 
 
-def _short(value) -> str:
-    text = json.dumps(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+# ---- output paths ----------------------------------------------------------------------------------
+
+def check_output_file(flag: str, path: str | os.PathLike) -> Path:
+    """Refuse, before anything is written, a file path that cannot be written: a directory, or one
+    whose nearest existing folder refuses a new file (tried with a scratch file, removed at once:
+    os.access cannot see read-only mounts, /proc or root's limits)."""
+    path = Path(path)
+    if path.is_dir():
+        raise RunDirectoryError(f"{flag}: {path}: is a directory")
+    folder = next((p for p in path.absolute().parents if p.exists()), Path("/"))
+    if not folder.is_dir():
+        raise RunDirectoryError(f"{flag}: {path}: {folder} is not a directory")
+    try:
+        if path.exists():
+            open(path, "ab").close()  # writable, and left as it is
+        else:
+            fd, scratch = tempfile.mkstemp(dir=folder, prefix=".putter-probe-")
+            os.close(fd)
+            os.unlink(scratch)
+    except OSError as error:
+        raise RunDirectoryError(f"{flag}: {path}: cannot write there ({error.strerror or error})") from None
+    return path

@@ -7,6 +7,7 @@ putts as a run that was never stopped."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import os
@@ -22,12 +23,16 @@ from controllers.roll_planner import PuttPath
 from putter.env import PuttingEnv
 from putter.rewards import RewardShape
 from putter.rules import BALL_RADIUS_M
-from putter.run_dirs import RunDirectoryError, check_run_directory, write_run_config
+from putter.run_dirs import (RunDirectoryError, check_output_file, file_sha256, green_inputs, owned_run_directory,
+                             run_config, write_run_config)
 from putter.sim import PuttSimulator
 
 CHECKPOINT_FILE = "checkpoint.npz"
 CHECKPOINT_KIND = "TrainingCheckpoint"
 PUTT_LOG_FILE = "putts.jsonl"
+# May differ on a resume: more episodes go on further; --save names where the result goes; the same
+# preset read from another path is compared by its content (inputs.preset).
+TRAIN_FREE_SETTINGS = ("episodes", "save", "preset.source")
 
 
 @dataclasses.dataclass
@@ -134,45 +139,68 @@ def run_training(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_lo
 
 
 def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_putts: int, out: Path,
-                       load: Path | None = None, save: Path | None = None, recorder=None,
-                       progress: bool | None = None) -> TrainingResult:
+                       load: Path | None = None, save: Path | None = None, load_any_preset: bool = False,
+                       open_recorder=None, progress: bool | None = None) -> TrainingResult:
     """`putter train`: resolved config, per-putt JSON lines and a summary, written into `out` as it goes.
 
-    A directory that holds a checkpoint of the same run (green, seed, putt budget, preset and
-    --load) is resumed after its last finished episode: the putt log is cut back to that episode
-    and training goes on up to `episodes`. One with other settings is refused (RunDirectoryError)."""
+    A directory that holds a checkpoint of the same run (green, seed, putt budget, preset, --load
+    and the content of their files) is resumed after its last finished episode: the putt log is cut
+    back to that episode and training goes on up to `episodes`. Another run, or a directory in use
+    by another command, is refused (RunDirectoryError) before anything is written, and so is a
+    `save` path that cannot be written. `open_recorder()` is called once the directory is accepted."""
     simulator = PuttSimulator(green)
     env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
     agent = make_agent(preset, simulator, seed)
-    config = {"green": str(Path(green.source).resolve()) if green.source else green.name, "seed": seed,
-              "episodes": episodes, "max_putts": max_putts, "load": str(load) if load else None,
-              "save": str(save) if save else None, "preset": preset.to_dict(), "states": env.states.tolist()}
-    check_run_directory(out, config, fixed=("green", "seed", "max_putts", "load", "preset", "states"),
-                        ignore=("preset.source",))
+    inputs = {**green_inputs(green), "preset": file_sha256(preset.source)}
+    if load is not None:
+        inputs["load"] = file_sha256(load)
+    config = run_config("train", {
+        "green": str(Path(green.source).resolve()) if green.source else green.name, "seed": seed,
+        "episodes": episodes, "max_putts": max_putts, "load": str(load.resolve()) if load else None,
+        "save": str(save) if save else None, "preset": preset.to_dict(), "states": env.states.tolist()}, inputs)
+    if save is not None:
+        check_output_file("--save", save)
+    with owned_run_directory(out, config, free=TRAIN_FREE_SETTINGS):
+        checkpoint = out / CHECKPOINT_FILE
+        done = _load_checkpoint(checkpoint, agent) if checkpoint.exists() else None
+        if done is None and load is not None:
+            _load_learned(agent, load, any_preset=load_any_preset)
+        if done is not None and len(done.putts_per_episode) > episodes:
+            raise RunDirectoryError(f"--episodes: {out} already holds {len(done.putts_per_episode)} episodes "
+                                    "of this run")
+        recorder = open_recorder() if open_recorder is not None else None
+        with recorder if recorder is not None else contextlib.nullcontext():
+            write_run_config(out, config)  # only once everything above has been accepted
+            result = _train_into(out, env, agent, done, simulator, recorder=recorder, episodes=episodes,
+                                 progress=sys.stderr.isatty() if progress is None else progress)
+        if save is not None:
+            try:
+                save.parent.mkdir(parents=True, exist_ok=True)
+                agent.save(save)
+            except OSError as error:
+                raise RunDirectoryError(f"--save: {save}: cannot write ({error.strerror or error}); the run is "
+                                        f"kept in {out}: the same command with a writable --save writes it") from None
+    return result
+
+
+def _load_learned(agent: PuttingAgent, path: Path, *, any_preset: bool) -> None:
+    try:
+        agent.load(path, any_preset=any_preset)
+    except persistence.PresetMismatchError as error:
+        raise persistence.LearnedFileError(f"--load: {error}; --load-any-preset loads it anyway") from None
+
+
+def _train_into(out: Path, env, agent, done, simulator, *, recorder, episodes: int, progress: bool):
     checkpoint = out / CHECKPOINT_FILE
-    done = _load_checkpoint(checkpoint, agent) if checkpoint.exists() else None
-    if done is None and load is not None:
-        agent.load(load)
-    if done is not None and len(done.putts_per_episode) > episodes:
-        raise RunDirectoryError(f"--episodes: {out} already holds {len(done.putts_per_episode)} episodes of this run")
-    write_run_config(out, config)  # only once everything above has been accepted
     if recorder is not None:
-        recorder.log_green(green, simulator.scene)
+        recorder.log_green(env.green, simulator.scene)
     with _open_putt_log(out / PUTT_LOG_FILE, 0 if done is None else done.total_putts) as log:
         def write(record, _result):
             log.write(json.dumps(record) + "\n")
             log.flush()
-        result = run_training(env, agent, episodes=episodes, putt_log=write, recorder=recorder,
-                              progress=sys.stderr.isatty() if progress is None else progress, done=done,
-                              on_episode_end=lambda so_far: _save_checkpoint(checkpoint, agent, so_far))
+        result = run_training(env, agent, episodes=episodes, putt_log=write, recorder=recorder, progress=progress,
+                              done=done, on_episode_end=lambda so_far: _save_checkpoint(checkpoint, agent, so_far))
     (out / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
-    if save is not None:
-        try:
-            save.parent.mkdir(parents=True, exist_ok=True)
-            agent.save(save)
-        except OSError as error:
-            raise RunDirectoryError(f"--save: {save}: cannot write ({error.strerror or error}); the run is kept in "
-                                    f"{out}: the same command with a writable --save writes it") from None
     return result
 
 

@@ -10,7 +10,6 @@ from controllers.presets import load_preset
 from putter.cli import main
 from putter.experiments import random_green_for, run_recording_path
 from putter.greens import load_green, resolve_green
-from putter.run_dirs import RunDirectoryError, claim_run_directory
 from putter.sim import PuttSimulator
 from putter.training import CHECKPOINT_FILE, PUTT_LOG_FILE, train_to_directory
 
@@ -93,23 +92,6 @@ def test_an_experiment_directory_refuses_other_settings_and_resumes_the_same(tmp
     assert (out / "runs.csv").read_text().startswith(rows) and len((out / "runs.csv").read_text().splitlines()) == 3
 
 
-def test_an_older_directory_that_recorded_defaults_as_none_still_resumes(tmp_path):
-    config = {"experiment": "table5", "episodes": None, "load": None, "preset": {"name": "tuned", "fql": {"epsilon": 0.01}}}
-    (tmp_path / "config.json").write_text(json.dumps(config))
-    fixed = ("experiment", "episodes", "load", "preset")
-    claim_run_directory(tmp_path, {**config, "episodes": 20, "preset": {**config["preset"], "added_later": 1}},
-                        fixed=fixed, unknown_if_none=("episodes",))
-    with pytest.raises(RunDirectoryError, match=r"load = null, not \"x.npz\""):  # a None that was recorded as such
-        claim_run_directory(tmp_path, {**config, "episodes": 20, "load": "x.npz"}, fixed=fixed)
-    (tmp_path / "config.json").write_text(json.dumps({"preset": "tuned"}))  # generalize recorded the name alone
-    claim_run_directory(tmp_path, config, fixed=("preset",))
-    with pytest.raises(RunDirectoryError, match=r"preset.fql.epsilon = 0.01, not 0.5"):
-        claim_run_directory(tmp_path, {"preset": {"name": "tuned", "fql": {"epsilon": 0.5}}}, fixed=("preset",))
-    (tmp_path / "config.json").write_text("[]")
-    with pytest.raises(RunDirectoryError, match="not a putter run's configuration"):
-        claim_run_directory(tmp_path, config, fixed=("preset",))
-
-
 def test_a_start_that_fails_leaves_the_directory_free(tmp_path, capsys):
     out, bad = tmp_path / "run", tmp_path / "bad.npz"
     bad.write_bytes(b"not an npz")
@@ -122,7 +104,7 @@ def test_a_start_that_fails_leaves_the_directory_free(tmp_path, capsys):
     (b"PK\x03\x04 cut short", "not a learned .npz file"),
     (b"hello, I am text\n", "not a learned .npz file"),
     (None, "no __meta__ entry"),  # an .npz that putter did not write
-    ("other preset", "learned strength part does not fit preset 'thesis_2x2_3words'"),
+    ("other preset", "learned with preset 'thesis_fql30', not 'thesis_2x2_3words'"),
 ])
 def test_a_bad_learned_file_is_one_line_naming_it(tmp_path, capsys, contents, problem):
     path = tmp_path / "learned.npz"

@@ -1,0 +1,72 @@
+"""Worker processes, and the signals that stop a command with them.
+
+Ctrl-C (SIGINT) and SIGTERM stop a command the same way: the main process raises (KeyboardInterrupt,
+or Terminated for SIGTERM), cancels the runs not yet started, terminates its workers and waits for
+them, so that no process outlives it; the rows written before the signal stay. Workers ignore
+SIGINT (a terminal's Ctrl-C reaches the whole process group): only the main process decides.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import signal
+import threading
+
+INTERRUPTED_EXIT = 130  # 128 + SIGINT, as a shell reports it
+TERMINATED_EXIT = 143  # 128 + SIGTERM
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread as SIGINT raises KeyboardInterrupt."""
+
+
+def exit_code(interrupt: KeyboardInterrupt) -> int:
+    return TERMINATED_EXIT if isinstance(interrupt, Terminated) else INTERRUPTED_EXIT
+
+
+def _raise_terminated(_signum, _frame):
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def sigterm_interrupts():
+    """Within: SIGTERM raises Terminated in the main thread (elsewhere this does nothing)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _ignore_interrupts() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextlib.contextmanager
+def worker_pool(workers: int):
+    """A spawn-context ProcessPoolExecutor of `workers` processes. Leaving it normally waits for
+    its work; leaving it by an exception (a signal, a failed run) cancels what has not started
+    and terminates the workers at once."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    before = set(multiprocessing.active_children())
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_ignore_interrupts)
+    try:
+        yield pool
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        ours = [p for p in multiprocessing.active_children() if p not in before]
+        for process in ours:
+            process.terminate()
+        for process in ours:
+            process.join(timeout=5)
+            if process.is_alive():
+                process.kill()
+                process.join()
+        raise
+    pool.shutdown()
