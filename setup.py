@@ -1,10 +1,16 @@
-"""The compiled tangent-plane roll (putter/_plane_roll.c); everything else is in pyproject.toml.
+"""The package list and the compiled tangent-plane roll (putter/_plane_roll.c); the rest is in pyproject.toml.
 
-Optional: without a C compiler the install goes on and the roll runs in Python (putter.plane_roll).
--ffp-contract=off keeps the kernel's arithmetic that of the Python loop, bit for bit.
+Packages: putter and controllers with their subpackages, the presets' folder, and the top-level models/
+folder installed as putter.models (pyproject.toml maps the folder and lists each folder's data files).
+The kernel is optional: without a C compiler the install goes on and the roll runs in Python
+(putter.plane_roll). -ffp-contract=off keeps the kernel's arithmetic that of the Python loop, bit for bit.
 """
 
-from setuptools import Extension, setup
+from setuptools import Extension, find_packages, setup
 
-setup(ext_modules=[Extension("putter._plane_roll", ["putter/_plane_roll.c"],
+# folders of data files are listed as packages too, as setuptools asks (they hold no modules)
+DATA_PACKAGES = ["controllers.presets", "putter.models", "putter.models.greens"]
+
+setup(packages=find_packages(include=["putter", "putter.*", "controllers", "controllers.*"]) + DATA_PACKAGES,
+      ext_modules=[Extension("putter._plane_roll", ["putter/_plane_roll.c"],
                              extra_compile_args=["-O2", "-ffp-contract=off"], libraries=["m"], optional=True)])

@@ -21,9 +21,10 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
+from importlib.resources import files
 from pathlib import Path
 
-PRESETS_DIR = Path(__file__).resolve().parent / "presets"
+PRESETS_DIR = Path(str(files("controllers") / "presets"))  # package data, beside this module once installed
 MAX_WORDS = 25  # bells per ANFIS input at most (the rules, and RLS's covariance, grow as its power)
 PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")

@@ -32,9 +32,9 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from putter.assets import GREENS_DIR
 from putter.rules import BALL_DIAMETER_M, CUP_RADIUS_M
 
-GREENS_DIR = Path(__file__).resolve().parents[1] / "models" / "greens"
 
 # The hole is carved into the heightfield: keep the cup this far clear of the edge.
 HOLE_EDGE_MARGIN_M = 0.05

@@ -11,18 +11,14 @@ from __future__ import annotations
 import dataclasses
 import tomllib
 from functools import lru_cache
-from pathlib import Path
 
 import mujoco
 import numpy as np
 from scipy.ndimage import map_coordinates
 
+from putter.assets import SCENE_XML, STIMP_CALIBRATION
 from putter.contact_plane import TangentPlane
 from putter.rules import BALL_RADIUS_M, CUP_DEPTH_M, CUP_RADIUS_M
-
-MODELS_DIR = Path(__file__).resolve().parents[1] / "models"
-SCENE_XML = MODELS_DIR / "putting_green.xml"
-STIMP_CALIBRATION = MODELS_DIR / "stimp_calibration.toml"
 
 SWING_PIVOT_HEIGHT_M = 0.8
 BACKSWING_RAD = 0.15
