@@ -3,18 +3,22 @@
 Ctrl-C (SIGINT) and SIGTERM stop a command the same way: the main process raises (KeyboardInterrupt,
 or Terminated for SIGTERM), cancels the runs not yet started, terminates its workers and waits for
 them, so that no process outlives it; the rows written before the signal stay. Workers ignore
-SIGINT (a terminal's Ctrl-C reaches the whole process group): only the main process decides.
+SIGINT (a terminal's Ctrl-C reaches the whole process group): only the main process decides; and
+a worker whose main process died (SIGKILL) ends too.
 """
 
 from __future__ import annotations
 
 import contextlib
 import multiprocessing
+import os
 import signal
 import threading
+import time
 
 INTERRUPTED_EXIT = 130  # 128 + SIGINT, as a shell reports it
 TERMINATED_EXIT = 143  # 128 + SIGTERM
+PARENT_POLL_S = 0.2  # how often a worker checks that the main process lives
 
 
 class Terminated(KeyboardInterrupt):
@@ -42,8 +46,17 @@ def sigterm_interrupts():
         signal.signal(signal.SIGTERM, previous)
 
 
-def _ignore_interrupts() -> None:
+def _start_worker(parent_pid: int) -> None:
+    """In each worker: ignore SIGINT, and end when the main process is gone however it ended (a
+    SIGKILL too), which the pool's pipes alone would not tell it."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch():
+        while os.getppid() == parent_pid:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent watch", daemon=True).start()
 
 
 @contextlib.contextmanager
@@ -55,7 +68,7 @@ def worker_pool(workers: int):
 
     before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_ignore_interrupts)
+                               initializer=_start_worker, initargs=(os.getpid(),))
     try:
         yield pool
     except BaseException:

@@ -14,7 +14,6 @@ import pytest
 
 from controllers.presets import PRESETS_DIR
 from putter.run_dirs import CONFIG_FILE, LOCK_FILE
-from tests.test_cli import copy_bundled
 from tests.test_run_dirs import TRAIN, cli, one_line_error
 
 FAST_TRAIN = ["train", "--green", "flat", "--preset", "thesis_2x2_3words", "--seed", "0", "--max-putts", "3"]

@@ -1,5 +1,6 @@
 """Ctrl-C and SIGTERM stop `experiment --workers N` at once, keep the rows written, and leave no
-process behind (workers and multiprocessing's resource tracker)."""
+process behind (workers and multiprocessing's resource tracker); after a SIGKILL of the main
+process its workers end by themselves."""
 
 import os
 import signal
@@ -23,7 +24,8 @@ def _rows(csv_path) -> int:
 @pytest.mark.parametrize("signum, to_group, exit_code, word", [
     (signal.SIGINT, True, 130, "interrupted"),  # Ctrl-C in a terminal: the whole process group
     (signal.SIGTERM, False, 143, "terminated"),  # kill PID: the main process alone
-], ids=["ctrl-c", "sigterm"])
+    (signal.SIGKILL, False, -signal.SIGKILL, None),  # no handler runs: the workers see their parent gone
+], ids=["ctrl-c", "sigterm", "sigkill"])
 def test_a_signal_stops_every_worker_at_once_and_keeps_the_rows(tmp_path, signum, to_group, exit_code, word):
     out = tmp_path / "exp"
     command = [sys.executable, "-m", "putter.cli", "experiment", "table5", "--runs", str(RUNS), "--episodes", "2",
@@ -49,7 +51,9 @@ def test_a_signal_stops_every_worker_at_once_and_keeps_the_rows(tmp_path, signum
     took_s = time.monotonic() - signalled
     err = process.stderr.read()
     _, alive = psutil.wait_procs(children, timeout=STOP_BOUND_S)
-    assert rc == exit_code and err.count("\n") == 1 and word in err and "Traceback" not in err, (rc, err)
+    assert rc == exit_code, (rc, err)
+    if word is not None:
+        assert err.count("\n") == 1 and word in err and "Traceback" not in err, err
     assert took_s < STOP_BOUND_S, f"stopped {took_s:.1f} s after the signal"
     assert alive == [], f"outlived the command: {[p.cmdline() for p in alive]}"
     rows_after = csv_path.read_text().splitlines()
