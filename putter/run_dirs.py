@@ -116,7 +116,10 @@ def check_run_directory(out: Path, config: dict, *, free: tuple[str, ...] = ()) 
         found = short_json(recorded.get("format", 1))
         raise RunDirectoryError(f"--out: {out}: holds a run of format {found}, and this putter reads format "
                                 f"{RUN_FORMAT} only; pick another --out")
-    difference = first_difference(recorded, json.loads(json.dumps(config)), ignore=free)
+    wanted = json.loads(json.dumps(config))
+    difference = (first_difference(recorded, wanted, ignore=(*free, "inputs"))  # the inputs last: a
+                  or first_difference(recorded.get("inputs", ABSENT), wanted.get("inputs", ABSENT),  # setting's
+                                      ignore=free, name="inputs"))  # name says more than a changed file
     if difference is None:
         return
     name, there, here = difference

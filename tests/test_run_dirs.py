@@ -86,7 +86,7 @@ def test_an_experiment_directory_refuses_other_settings_and_resumes_the_same(tmp
     capsys.readouterr()
     one_line_error(capsys, [a if a != "tuned" else "thesis_2x2_3words" for a in base], "preset.name")
     one_line_error(capsys, [*base[:6], "--episodes", "2", *base[8:]], "episodes = 1, not 2")
-    one_line_error(capsys, ["experiment", "table4", *base[2:]], 'experiment = "table5", not "table4"')
+    one_line_error(capsys, ["experiment", "table4", *base[2:]], 'kind = "experiment table5", not "experiment table4"')
     assert (out / "runs.csv").read_text() == rows
     assert cli([*base[:5], 2, *base[6:]]) == 0  # more runs: resumed
     assert (out / "runs.csv").read_text().startswith(rows) and len((out / "runs.csv").read_text().splitlines()) == 3
