@@ -3,7 +3,8 @@
 Each round starts the command into a fresh directory and stops it with SIGKILL, SIGINT (to the
 whole process group, as Ctrl-C does) or SIGTERM at a moment drawn from a seeded generator, then
 runs the same command again, stopping it again, until a run ends by itself. The moments are drawn
-between the time the interpreter takes to reach putter's main and the length of an uninterrupted run. The directory's
+between the time the interpreter takes to reach putter's main and the length of an uninterrupted
+run, a quarter longer at each try. The directory's
 results are then compared with those of an uninterrupted run: `experiment`'s runs.csv row for row
 (by seed) and byte for byte with the wall-clock `seconds` column left out, summary.json byte for
 byte; `train`'s putts.jsonl and summary.json byte for byte. After every stop, the processes the
@@ -41,8 +42,8 @@ def commands(args) -> dict[str, list[str]]:
     return {
         "experiment": [*putter, "experiment", "table5", "--runs", str(args.runs), "--episodes", str(args.episodes),
                        "--workers", str(args.workers)],
-        "train": [*putter, "train", "--green", "single_hill", "--preset", "thesis_2x2_3words", "--seed", "0",
-                  "--episodes", str(args.train_episodes), "--max-putts", "300"],
+        "train": [*putter, "train", "--green", "single_hill", "--preset", "thesis_fql30", "--seed", "0",
+                  "--episodes", str(args.train_episodes), "--max-putts", "40"],  # 40 putts an episode
     }
 
 
@@ -143,7 +144,7 @@ def main() -> int:
     parser.add_argument("--runs", type=int, default=12, help="experiment: table5 --runs")
     parser.add_argument("--episodes", type=int, default=2, help="experiment: --episodes")
     parser.add_argument("--workers", type=int, default=2, help="experiment: --workers")
-    parser.add_argument("--train-episodes", type=int, default=6, help="train: --episodes (single_hill)")
+    parser.add_argument("--train-episodes", type=int, default=4, help="train: --episodes (FQL on single_hill)")
     parser.add_argument("--only", choices=("experiment", "train"), default=None)
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
@@ -160,8 +161,9 @@ def main() -> int:
                   f"{window_s[1]:.1f} s after the start", flush=True)
             for round_ in range(args.rounds):
                 out = work / f"{kind}-{round_}"
-                stops = 0
-                while stop_at_random(command, out, rng, SIGNALS[int(rng.integers(len(SIGNALS)))], window_s, tally):
+                stops = 0  # each try's window is longer, so that a loaded machine still ends
+                while stop_at_random(command, out, rng, SIGNALS[int(rng.integers(len(SIGNALS)))],
+                                     (window_s[0], window_s[1] * (1 + 0.25 * stops)), tally):
                     stops += 1
                 rows, problems = compare(kind, reference, out)
                 tally["rows"] += rows

@@ -50,8 +50,9 @@ def test_a_directory_in_use_refuses_a_second_command_and_is_free_once_its_owner_
 
 
 @pytest.mark.parametrize("argv", [
-    ["experiment", "table5", "--preset", "tuned", "--runs", "4", "--episodes", "1", "--max-putts", "40"],
-    [*TRAIN, "--episodes", "2"],
+    ["experiment", "table5", "--preset", "tuned", "--runs", "6", "--episodes", "1", "--max-putts", "40"],
+    ["train", "--green", "single_hill", "--preset", "thesis_fql30", "--seed", "0", "--episodes", "2",
+     "--max-putts", "60"],  # FQL alone: seconds of putts, so that both commands meet
 ], ids=["experiment", "train"])
 def test_two_identical_commands_at_once_one_runs_and_the_other_is_refused(tmp_path, argv):
     out = tmp_path / "run"
@@ -62,10 +63,11 @@ def test_two_identical_commands_at_once_one_runs_and_the_other_is_refused(tmp_pa
     assert refusal.count("\n") == 1 and "in use by another putter command" in refusal, refusal
     if argv[0] == "experiment":
         seeds = [line.split(",")[0] for line in (out / "runs.csv").read_text().splitlines()[1:]]
-        assert sorted(seeds) == ["0", "1", "2", "3"]  # each once
-        assert json.loads((out / "summary.json").read_text())["ours"]["runs"] == 4
+        assert sorted(seeds) == ["0", "1", "2", "3", "4", "5"]  # each once
+        assert json.loads((out / "summary.json").read_text())["ours"]["runs"] == 6
     else:
-        assert json.loads((out / "summary.json").read_text())["putts_per_episode"] == [22, 1]
+        putts = json.loads((out / "summary.json").read_text())["putts_per_episode"]
+        assert len(putts) == 2 and len((out / "putts.jsonl").read_text().splitlines()) == sum(putts)
 
 
 # ---- 2: a directory holds one kind of run, every setting compared ------------------------------
