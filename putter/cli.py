@@ -232,22 +232,27 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    try:
-        args = build_parser().parse_args(argv)
-    except SystemExit as exit_:  # --help, or a bad argument (reported by _Parser.error)
-        return exit_.code
     from putter.workers import Terminated, exit_code, sigterm_interrupts
 
     try:
-        with sigterm_interrupts():  # SIGTERM stops a command as Ctrl-C does
-            args.func(args)
-    except _user_errors() as error:
-        print(f"putter: error: {error}", file=sys.stderr)
-        return USAGE_ERROR_EXIT
+        with sigterm_interrupts():  # SIGTERM stops a command as Ctrl-C does, from its first moment
+            return _run(argv)
     except KeyboardInterrupt as interrupt:
         print(f"putter: {'terminated' if isinstance(interrupt, Terminated) else 'interrupted'} (train and experiment "
               "resume when the same command is run again)", file=sys.stderr)
         return exit_code(interrupt)
+
+
+def _run(argv: list[str] | None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exit_:  # --help, or a bad argument (reported by _Parser.error)
+        return exit_.code
+    try:
+        args.func(args)
+    except _user_errors() as error:
+        print(f"putter: error: {error}", file=sys.stderr)
+        return USAGE_ERROR_EXIT
     except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
