@@ -25,8 +25,8 @@ def commands(args) -> dict[str, list[str]]:
     return {
         "experiment": [*putter, "experiment", "table5", "--runs", str(args.runs), "--episodes", str(args.episodes),
                        "--workers", "1"],
-        "train": [*putter, "train", "--green", "single_hill", "--preset", "thesis_2x2_3words", "--seed", "0",
-                  "--episodes", "3", "--max-putts", "300"],
+        "train": [*putter, "train", "--green", "single_hill", "--preset", "thesis_fql30", "--seed", "0",
+                  "--episodes", "2", "--max-putts", "60"],
     }
 
 
@@ -34,14 +34,17 @@ def one_round(kind: str, command: list[str], out: Path, n: int, runs: int) -> di
     processes = [subprocess.Popen([*command, "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                   text=True) for _ in range(n)]
     started = time.monotonic()
-    finished = []
-    for process in processes:
-        _, err = process.communicate(timeout=1800)
-        finished.append((process.returncode, err, time.monotonic() - started))
+    ended_s = {}
+    while len(ended_s) < n:  # when each one ends, not in the order they were started
+        ended_s.update({i: time.monotonic() - started for i, p in enumerate(processes)
+                        if i not in ended_s and p.poll() is not None})
+        time.sleep(0.02)
+    finished = [(p.returncode, p.stderr.read(), ended_s[i]) for i, p in enumerate(processes)]
     ran = [f for f in finished if f[0] == 0]
     refused = [f for f in finished if f[0] == 2 and REFUSAL in f[1] and f[1].count("\n") == 1]
     result = {"ran": len(ran), "refused": len(refused), "other": len(finished) - len(ran) - len(refused),
-              "slowest_refusal_s": max((f[2] for f in refused), default=0.0)}
+              "slowest_refusal_s": max((f[2] for f in refused), default=0.0),
+              "run_s": max((f[2] for f in ran), default=0.0)}
     if kind == "experiment":
         with open(out / "runs.csv", newline="") as f:
             seeds = [int(row["seed"]) for row in csv.DictReader(f)]
@@ -72,7 +75,8 @@ def main() -> int:
                 ok = r["ran"] == 1 and r["refused"] == args.commands - 1 and r["other"] == 0 and r["rows_ok"]
                 failures += not ok
                 print(f"{kind} round {round_}: {args.commands} at once: {r['ran']} ran, {r['refused']} refused "
-                      f"(the last after {r['slowest_refusal_s']:.1f} s), {r['other']} other; {r['rows']} rows, "
+                      f"(the last {r['slowest_refusal_s']:.1f} s after the start; the run took {r['run_s']:.1f} s), "
+                      f"{r['other']} other; {r['rows']} rows, "
                       f"{'each once' if r['rows_ok'] else 'DOUBLED OR MISSING'}{'' if ok else '  FAILED'}",
                       flush=True)
                 shutil.rmtree(out)

@@ -181,6 +181,7 @@ def test_a_learned_file_of_another_preset_with_the_same_shapes_is_refused_unless
 
 # ---- 10: every output path checked before anything is written ------------------------------------
 
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc, where no file can be made")
 def test_an_unwritable_save_path_is_refused_before_the_run(tmp_path, capsys, monkeypatch):
     import putter.training
 
@@ -192,6 +193,7 @@ def test_an_unwritable_save_path_is_refused_before_the_run(tmp_path, capsys, mon
         assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc, where no file can be made")
 def test_an_unwritable_recording_is_refused_before_config_json_is_written(tmp_path, capsys):
     out = tmp_path / "run"
     one_line_error(capsys, [*FAST_EXPERIMENT, "--out", out, "--rerun", "/proc/x.rrd"], "--rerun", "/proc/x")
