@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import dataclasses
+import functools
 import json
 import statistics
 import time
@@ -196,8 +197,8 @@ def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path
             for seed in todo:
                 keep(run_one(experiment, seed, **run_options))
         else:
-            with worker_pool(workers) as pool:
-                futures = [pool.submit(run_one, experiment, seed, **run_options) for seed in todo]
+            with worker_pool(workers, functools.partial(run_one, experiment, **run_options),
+                             [(seed,) for seed in todo]) as futures:
                 for future in as_completed(futures):
                     keep(future.result())
     rows = [r for r in read_runs(csv_path) if first_seed <= int(r["seed"]) < first_seed + runs]

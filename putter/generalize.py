@@ -115,9 +115,8 @@ def run_generalize(*, preset_name: str, heldout: int, workers: int, out: Path, t
             for job in jobs:
                 keep(evaluate(*job))
         else:
-            with worker_pool(workers) as pool:
-                # in held-out order, each written as soon as it and those before it are done
-                for future in [pool.submit(evaluate, *job) for job in jobs]:
+            with worker_pool(workers, evaluate, jobs) as futures:
+                for future in futures:  # in held-out order, each written once it and those before it are done
                     keep(future.result())
     rows = [r for r in read_runs(csv_path) if int(r["seed"]) < heldout]
     table = summarise_bins(rows)

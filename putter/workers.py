@@ -60,17 +60,24 @@ def _start_worker(parent_pid: int) -> None:
 
 
 @contextlib.contextmanager
-def worker_pool(workers: int):
-    """A spawn-context ProcessPoolExecutor of `workers` processes. Leaving it normally waits for
-    its work; leaving it by an exception (a signal, a failed run) cancels what has not started
-    and terminates the workers at once."""
+def worker_pool(workers: int, function, jobs: list[tuple]):
+    """Within: the futures of `function(*job)` for each job, in a spawn-context ProcessPoolExecutor
+    of `workers` processes. Leaving normally waits for the work; leaving by an exception (a signal,
+    a failed run) cancels what has not started and terminates the workers at once. The workers are
+    started with SIGINT blocked (as multiprocessing starts its resource tracker), so that a Ctrl-C
+    in their first moments, before they ignore it, cannot interrupt them."""
     from concurrent.futures import ProcessPoolExecutor
 
     before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
                                initializer=_start_worker, initargs=(os.getpid(),))
     try:
-        yield pool
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:  # the pool starts its workers as the jobs are submitted
+            futures = [pool.submit(function, *job) for job in jobs]
+        finally:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        yield futures
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
         ours = [p for p in multiprocessing.active_children() if p not in before]

@@ -3,8 +3,8 @@
 Each round starts the command into a fresh directory and stops it with SIGKILL, SIGINT (to the
 whole process group, as Ctrl-C does) or SIGTERM at a moment drawn from a seeded generator, then
 runs the same command again, stopping it again, until a run ends by itself. The moments are drawn
-between the time the interpreter takes to reach putter's main and the length of an uninterrupted
-run, a quarter longer at each try. The directory's
+between the time the interpreter takes to reach putter's main and half the length of an
+uninterrupted run, a quarter of it longer at each try (so that every round ends). The directory's
 results are then compared with those of an uninterrupted run: `experiment`'s runs.csv row for row
 (by seed) and byte for byte with the wall-clock `seconds` column left out, summary.json byte for
 byte; `train`'s putts.jsonl and summary.json byte for byte. After every stop, the processes the
@@ -163,7 +163,7 @@ def main() -> int:
                 out = work / f"{kind}-{round_}"
                 stops = 0  # each try's window is longer, so that a loaded machine still ends
                 while stop_at_random(command, out, rng, SIGNALS[int(rng.integers(len(SIGNALS)))],
-                                     (window_s[0], window_s[1] * (1 + 0.25 * stops)), tally):
+                                     (window_s[0], window_s[1] * (0.5 + 0.25 * stops)), tally):
                     stops += 1
                 rows, problems = compare(kind, reference, out)
                 tally["rows"] += rows

@@ -259,8 +259,10 @@ def test_save_and_load_restore_decisions_exactly(tmp_path, name):
 
 def test_learned_file_for_another_preset_is_refused(tmp_path):
     agent("thesis_2x2_3words").save(tmp_path / "learned.npz")
-    with pytest.raises(ValueError, match="does not fit preset"):
+    with pytest.raises(ValueError, match="learned with preset 'thesis_2x2_3words', not 'thesis_2x2_5words'"):
         agent("thesis_2x2_5words").load(tmp_path / "learned.npz")
+    with pytest.raises(ValueError, match="does not fit preset"):  # allowed another preset, but not other shapes
+        agent("thesis_2x2_5words").load(tmp_path / "learned.npz", any_preset=True)
 
 
 BASE = (PRESETS_DIR / "thesis_2x2_3words.toml").read_text()

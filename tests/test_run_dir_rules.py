@@ -122,6 +122,8 @@ def test_a_directory_with_files_but_no_run_of_ours_is_refused_and_left_alone(tmp
 
 def test_a_resume_whose_green_preset_or_learned_file_changed_is_refused(tmp_path, capsys):
     assert cli(["greens", "make", "--seed", "3", "--format", "npy", "--out", tmp_path / "g.toml"]) == 0
+    sidecar = tmp_path / "g.toml"
+    sidecar.write_text(re.sub(r"stimp_ft = .*", "stimp_ft = 13.0", sidecar.read_text()))  # where the states saturate
     preset = Path(shutil.copy(PRESETS_DIR / "thesis_2x2_3words.toml", tmp_path / "p.toml"))
     learned = tmp_path / "learned.npz"
     assert cli([*FAST_TRAIN, "--episodes", "1", "--out", tmp_path / "source", "--save", learned]) == 0
@@ -136,8 +138,7 @@ def test_a_resume_whose_green_preset_or_learned_file_changed_is_refused(tmp_path
         one_line_error(capsys, [*argv, "--episodes", "2"], f"the {role} file changed since this run began")
         path.write_bytes(originals[path])
 
-    sidecar = tmp_path / "g.toml"
-    changed(sidecar, lambda p: p.write_text(re.sub(r"stimp_ft = .*", "stimp_ft = 8.25", p.read_text())), "green")
+    changed(sidecar, lambda p: p.write_text(p.read_text().replace("stimp_ft = 13.0", "stimp_ft = 16.0")), "green")
     changed(tmp_path / "g.npy", lambda p: np.save(p, np.load(p) + 0.001), "heightfield")
     changed(preset, lambda p: p.write_text(p.read_text() + "# a comment changes the file\n"), "preset")
     changed(learned, lambda p: cli([*FAST_TRAIN[:5], "--seed", "1", *FAST_TRAIN[7:], "--episodes", "1",
