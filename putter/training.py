@@ -23,8 +23,8 @@ from controllers.roll_planner import PuttPath
 from putter.env import PuttingEnv
 from putter.rewards import RewardShape
 from putter.rules import BALL_RADIUS_M
-from putter.run_dirs import (RunDirectoryError, check_output_file, file_sha256, green_inputs, owned_run_directory,
-                             run_config, write_run_config)
+from putter.run_dirs import (RunDirectoryError, check_output_file, check_run_directory, file_sha256, green_inputs,
+                             run_config, run_directory_lock, write_run_config)
 from putter.sim import PuttSimulator
 
 CHECKPOINT_FILE = "checkpoint.npz"
@@ -148,19 +148,20 @@ def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_p
     back to that episode and training goes on up to `episodes`. Another run, or a directory in use
     by another command, is refused (RunDirectoryError) before anything is written, and so is a
     `save` path that cannot be written. `open_recorder()` is called once the directory is accepted."""
-    simulator = PuttSimulator(green)
-    env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
-    agent = make_agent(preset, simulator, seed)
-    inputs = {**green_inputs(green), "preset": file_sha256(preset.source)}
-    if load is not None:
-        inputs["load"] = file_sha256(load)
-    config = run_config("train", {
-        "green": str(Path(green.source).resolve()) if green.source else green.name, "seed": seed,
-        "episodes": episodes, "max_putts": max_putts, "load": str(load.resolve()) if load else None,
-        "save": str(save) if save else None, "preset": preset.to_dict(), "states": env.states.tolist()}, inputs)
     if save is not None:
         check_output_file("--save", save)
-    with owned_run_directory(out, config, free=TRAIN_FREE_SETTINGS):
+    with run_directory_lock(out):  # first: a second command is refused before it builds a simulator
+        simulator = PuttSimulator(green)
+        env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
+        agent = make_agent(preset, simulator, seed)
+        inputs = {**green_inputs(green), "preset": file_sha256(preset.source)}
+        if load is not None:
+            inputs["load"] = file_sha256(load)
+        config = run_config("train", {
+            "green": str(Path(green.source).resolve()) if green.source else green.name, "seed": seed,
+            "episodes": episodes, "max_putts": max_putts, "load": str(load.resolve()) if load else None,
+            "save": str(save) if save else None, "preset": preset.to_dict(), "states": env.states.tolist()}, inputs)
+        check_run_directory(out, config, free=TRAIN_FREE_SETTINGS)
         checkpoint = out / CHECKPOINT_FILE
         done = _load_checkpoint(checkpoint, agent) if checkpoint.exists() else None
         if done is None and load is not None:

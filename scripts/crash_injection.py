@@ -157,8 +157,8 @@ def main() -> int:
                 continue
             reference = work / f"{kind}-reference"
             window_s = (start_up_s(command), run_plain(command, reference))
-            print(f"{kind}: uninterrupted run {window_s[1]:.1f} s; signals sent {window_s[0]:.1f} s to "
-                  f"{window_s[1]:.1f} s after the start", flush=True)
+            print(f"{kind}: uninterrupted run {window_s[1]:.1f} s; signals sent from {window_s[0]:.1f} s after "
+                  "the start", flush=True)
             for round_ in range(args.rounds):
                 out = work / f"{kind}-{round_}"
                 stops = 0  # each try's window is longer, so that a loaded machine still ends
