@@ -819,7 +819,7 @@ def build_blueprint(rrb, *, learning: bool, green=None):
     return rrb.Blueprint(
         rrb.Horizontal(left, right, column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(timeline="putt", play_state="following", state="collapsed"),
+        rrb.TimePanel(timeline="putt", state="collapsed"),  # a live viewer follows new putts by itself
     )
 
 
