@@ -354,3 +354,8 @@ def resolve_green(name_or_path: str) -> Path:
     if path.suffix == ".toml" and path.is_file():
         return path
     raise _error(name_or_path, "green", f"neither a bundled green ({', '.join(bundled)}) nor an existing .toml file")
+
+
+def as_green(green: "Green | str | Path") -> Green:
+    """`green` itself, or the green a bundled name or a sidecar path names."""
+    return green if isinstance(green, Green) else load_green(resolve_green(str(green)))

@@ -28,6 +28,12 @@ HILL_HEIGHT_UNIT_M = 1.0
 FLAT_RISE_M = 1e-3  # a corridor whose rise stays below this has no hill (s5 = 0)
 
 
+def state_bounds(size_m) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) of s1..s5 on a green of `size_m` (x, y): s1 is at most its diagonal."""
+    return (np.array([0.0, 0.0, 0.0, 0.0, -1.0]),
+            np.array([10.0 * math.hypot(*size_m), 1.0, 1.0, 180.0, 1.0]))
+
+
 def observe(green, *, corridor_half_width_m: float = 1.0) -> np.ndarray:
     """s1..s5 of `green` (a putter.greens.Green), as a float64 array of shape (5,)."""
     start, hole = np.asarray(green.start_m, float), np.asarray(green.hole_m, float)

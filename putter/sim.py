@@ -233,6 +233,12 @@ class PuttSimulator:
         self._on_plane = False
         mujoco.mj_forward(m, d)
 
+    def address(self, direction_deg: float) -> None:
+        """Set up the pose every putt starts from: the ball at rest at the start and the arm at the
+        top of its backswing, aimed at `direction_deg`, the swing motor stopped."""
+        self.check_command(self.swing_limits_radps[0], direction_deg)
+        self._reset(0.0, float(direction_deg))
+
     def _head_touches_ball(self) -> bool:
         d = self.data
         return any(pair in self._head_ball for pair in d.contact.geom[: d.ncon].tolist())

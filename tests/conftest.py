@@ -1,4 +1,8 @@
-"""Shared fixtures: simulators on bundled and purpose-built flat greens."""
+"""Shared fixtures: simulators on bundled and purpose-built flat greens; a headless OpenGL backend."""
+
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -29,3 +33,33 @@ def wide_flat_sim():
 @pytest.fixture(scope="session")
 def bundled_sims():
     return {name: PuttSimulator(load_green(resolve_green(name))) for name in ("flat", "single_hill")}
+
+
+GL_PROBE = ("import mujoco\n"
+            "model = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size=\"0.1\"/></worldbody></mujoco>')\n"
+            "data = mujoco.MjData(model)\n"
+            "with mujoco.Renderer(model, 8, 8) as renderer:\n"
+            "    renderer.update_scene(data)\n"
+            "    renderer.render()\n")
+
+
+@pytest.fixture(scope="session")
+def gl_backend() -> str:
+    """The first MUJOCO_GL backend that renders here (the environment's own, then egl, then osmesa).
+    MUJOCO_GL is read when mujoco is imported, so rendering tests run their code in a subprocess
+    (`run_rendering`); without a backend they skip."""
+    tried = [b for b in (os.environ.get("MUJOCO_GL"), "egl", "osmesa") if b]
+    for backend in dict.fromkeys(tried):
+        done = subprocess.run([sys.executable, "-c", GL_PROBE], env={**os.environ, "MUJOCO_GL": backend},
+                              capture_output=True, timeout=120)
+        if done.returncode == 0:
+            return backend
+    pytest.skip(f"no OpenGL backend renders here (tried MUJOCO_GL={', '.join(dict.fromkeys(tried))})")
+
+
+def run_rendering(backend: str, code: str, *args: str) -> str:
+    """Run `code` in a fresh interpreter with MUJOCO_GL=backend from the repository root; its stdout."""
+    done = subprocess.run([sys.executable, "-c", code, *args], env={**os.environ, "MUJOCO_GL": backend},
+                          capture_output=True, text=True, timeout=300, cwd=os.path.dirname(os.path.dirname(__file__)))
+    assert done.returncode == 0, done.stderr[-3000:]
+    return done.stdout
