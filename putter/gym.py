@@ -16,7 +16,8 @@ Observation: Box(5,) float64, the states s1..s5 of putter.observations, the same
   (-1 = left of the start->hole line, +1 = right).
 Action: Box(2,) float64, [swing_radps, direction_deg] in the motors' units: the velocity motor's
   swing speed (rad/s) and the direction motor's yaw (deg, 0 = +x), within the simulator's
-  swing_limits_radps and direction_limits_deg.
+  swing_limits_radps and direction_limits_deg; an action outside them raises
+  putter.sim.CommandError (gymnasium.wrappers.ClipAction clips, RescaleAction maps [-1, 1] onto them).
 Reward: the thesis's (thesis §IV-D, putter.rewards) has two parts, strength and direction, each
   +1 holed, -1 off the green, else -mu(miss) in [-1, 0]; the reward is their sum
   (putter.task.total_reward, in [-2, 2]) and info["rewards"] keeps both parts.

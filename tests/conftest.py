@@ -18,6 +18,16 @@ def flat_green(*, size_m=(5.0, 7.0), start_m=(2.5, 1.0), hole_m=(2.5, 2.0), stim
                  hole_m=hole_m, stimp_ft=stimp_ft)
 
 
+# Commands on flat_green()'s 1 m putt straight up the green (swing rad/s, direction deg)
+HOLED = (1.1, 90.0)
+SHORT = (0.5, 90.0)
+OFF_GREEN = (4.0, 85.0)  # 5 deg beside the cup: a ball this fast that hits the cup's far edge can jump and stop
+# misses that stay on the green: short, long, and wide on either side
+MISSES = (SHORT, (0.8, 90.0), (2.0, 90.0), (1.1, 80.0), (1.1, 101.0), (0.3, 60.0))
+# a miss, off the green, a hole-in-one (LAST, then FIRST), then misses until max_putts=4 truncates
+CONTRACT_ACTIONS = (SHORT, OFF_GREEN, HOLED, SHORT, SHORT, (0.3, 60.0), SHORT, SHORT)
+
+
 @pytest.fixture(scope="session")
 def short_flat_sim():
     """A 1 m straight putt up a flat green."""

@@ -17,13 +17,7 @@ from putter.env import OUTCOME_KEYS, STOP_REASONS, PuttingEnv
 from putter.observations import observe
 from putter.rewards import RewardShape, part_rewards
 from putter.sim import CommandError, PuttSimulator
-from tests.conftest import flat_green
-
-HOLED = (1.1, 90.0)
-SHORT = (0.5, 90.0)
-OFF_GREEN = (4.0, 85.0)  # 5 deg beside the cup: a ball this fast that hits the cup's far edge can jump and stop
-# misses that stay on the green: short, long, and wide on either side
-MISSES = (SHORT, (0.8, 90.0), (2.0, 90.0), (1.1, 80.0), (1.1, 101.0), (0.3, 60.0))
+from tests.conftest import CONTRACT_ACTIONS, HOLED, MISSES, OFF_GREEN, SHORT, flat_green
 
 
 @functools.lru_cache(maxsize=1)
@@ -43,8 +37,7 @@ class PuttingEnvContractTest(test_utils.EnvironmentTestMixin, absltest.TestCase)
         return make_env(max_putts=4)
 
     def make_action_sequence(self):
-        # a miss, off the green, a hole-in-one (LAST, then FIRST), then misses until max_putts truncates
-        for action in (SHORT, OFF_GREEN, HOLED, SHORT, SHORT, (0.3, 60.0), SHORT, SHORT):
+        for action in CONTRACT_ACTIONS:
             yield np.array(action)
 
 

@@ -20,11 +20,8 @@ from putter.observations import observe
 from putter.recording import read_component
 from putter.sim import PuttSimulator
 from putter.task import OUTCOME_KEYS, STOP_REASONS
-from tests.conftest import flat_green, run_rendering
+from tests.conftest import HOLED, OFF_GREEN, SHORT, flat_green, run_rendering
 
-HOLED = (1.1, 90.0)
-SHORT = (0.5, 90.0)
-OFF_GREEN = (4.0, 85.0)
 ACTION_SPACE_ADVICE = "symmetric and normalized"  # the checker's advice for actions not in [-1, 1]; ours are motor units
 
 
@@ -127,10 +124,12 @@ def test_a_random_green_per_reset_drawn_from_the_seed():
         putter.gym.PuttRandomGreenEnv(green="flat")
 
 
-def test_import_putter_leaves_gymnasium_out_and_the_module_form_registers():
+def test_import_putter_leaves_gymnasium_and_dm_control_out_and_the_module_form_registers():
     code = ("import sys\n"
-            "import putter, putter.cli, putter.env, putter.suite, putter.training\n"
-            "assert 'gymnasium' not in sys.modules, 'gymnasium imported'\n"
+            "import putter, putter.cli, putter.env, putter.training\n"
+            "assert not {'gymnasium', 'dm_control'} & set(sys.modules), 'gymnasium or dm_control imported'\n"
+            "import putter.suite\n"
+            "assert 'gymnasium' not in sys.modules, 'gymnasium imported by putter.suite'\n"
             "import gymnasium\n"
             "assert 'putter/Putt-v0' not in gymnasium.registry\n"
             "env = gymnasium.make('putter.gym:putter/Putt-v0', green='flat', max_putts=3)\n"

@@ -21,12 +21,7 @@ from putter.env import PuttingEnv
 from putter.rules import BALL_DIAMETER_M, BALL_RADIUS_M, CUP_RADIUS_M
 from putter.scene import BACKSWING_RAD
 from putter.sim import CommandError, PuttSimulator
-from tests.conftest import flat_green, run_rendering
-
-HOLED = (1.1, 90.0)
-SHORT = (0.5, 90.0)
-OFF_GREEN = (4.0, 85.0)
-MISSES = ((0.8, 90.0), (2.0, 90.0), (1.1, 80.0), (0.3, 60.0))
+from tests.conftest import CONTRACT_ACTIONS, HOLED, MISSES, OFF_GREEN, SHORT, flat_green, run_rendering
 
 
 def make_env(**kwargs) -> putter.suite.Environment:
@@ -34,14 +29,13 @@ def make_env(**kwargs) -> putter.suite.Environment:
 
 
 class SuiteContractTest(test_utils.EnvironmentTestMixin, absltest.TestCase):
-    """dm_env's own interface checks. Its default action is the action spec's minimum."""
+    """dm_env's own interface checks (as putter.env's). Its default action is the action spec's minimum."""
 
     def make_object_under_test(self):
         return make_env(max_putts=4)
 
     def make_action_sequence(self):
-        for action in (SHORT, OFF_GREEN, HOLED, SHORT, SHORT, (0.3, 60.0), SHORT, SHORT):
-            yield np.array(action)
+        return map(np.array, CONTRACT_ACTIONS)
 
 
 @pytest.fixture
@@ -63,7 +57,7 @@ def test_the_same_timesteps_as_putter_env():
     green = flat_green()
     suite_env = putter.suite.load(green=green, max_putts=3)
     dm_env_ = PuttingEnv(green, max_putts=3, simulator=PuttSimulator(green))
-    actions = [SHORT, HOLED, None, OFF_GREEN, *MISSES[:2], None, MISSES[2]]
+    actions = [SHORT, HOLED, None, OFF_GREEN, *MISSES[1:3], None, MISSES[3]]
     for action in actions:
         if action is None:
             got, expected = suite_env.reset(), dm_env_.reset()
@@ -92,7 +86,7 @@ def test_the_ball_and_arm_address_the_start_after_reset(env):
     assert physics.head_position()[1] < physics.ball_position()[1]
 
 
-@pytest.mark.parametrize("action", [SHORT, *MISSES])
+@pytest.mark.parametrize("action", MISSES)
 def test_a_step_leaves_the_ball_where_the_putt_stopped(env, action):
     env.reset()
     timestep = env.step(action)
