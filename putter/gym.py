@@ -37,6 +37,7 @@ Render modes: "rgb_array", an image of the scene after the last putt (ball where
 from __future__ import annotations
 
 import gymnasium
+import mujoco
 import numpy as np
 from gymnasium import spaces
 
@@ -79,10 +80,10 @@ class PuttEnv(gymnasium.Env):
                                            application_id="putter_gym", recording_name=type(self).__name__)
 
     def _use_green(self, green) -> None:
-        # the result cache would leave the data at an older putt's end, and the image with it
-        cache = 0 if self.render_mode == "rgb_array" else 64
+        # a putt answered from the result cache would leave the data, and the image, at an older putt's end
+        options = {"result_cache_size": 0} if self.render_mode == "rgb_array" else {}
         self.green = green
-        self.simulator = PuttSimulator(green, result_cache_size=cache)
+        self.simulator = PuttSimulator(green, **options)
         self.task = PuttTask(green, reward_shape=self.reward_shape, max_putts=self.max_putts)
         self._green_logged = False
         if self._renderer is not None:
@@ -128,14 +129,12 @@ class PuttEnv(gymnasium.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        import mujoco
-
         if self._renderer is None:
             self._renderer = mujoco.Renderer(self.simulator.model, self._height, self._width)
-        self._renderer.update_scene(self.simulator.data, camera=self._camera(mujoco))
+        self._renderer.update_scene(self.simulator.data, camera=self._camera())
         return self._renderer.render()
 
-    def _camera(self, mujoco):
+    def _camera(self) -> mujoco.MjvCamera:
         """A free camera behind the start, looking along the start->hole line at its middle."""
         start, hole = np.asarray(self.green.start_m, float), np.asarray(self.green.hole_m, float)
         camera = mujoco.MjvCamera()

@@ -10,7 +10,9 @@ the roll, partly on a tangent plane), each phase with its own timestep and integ
 plays the commanded putt whole through putter.sim.PuttSimulator, on the simulator's own MjModel
 and MjData, which this Physics wraps: after a step, `physics.data` holds the putt's final state
 (the ball where it stopped) and `physics.time()` the putt's simulated duration; `physics.render()`
-draws it. The task's `before_step` sets the command (swing rad/s, direction deg).
+draws it. The task's `before_step` sets the command (swing rad/s, direction deg). The
+environment's `control_timestep()` is MuJoCo's 1 ms timestep, not a putt's length; `physics.time()`
+after a step is.
 
     env = putter.suite.load(green="single_hill", max_putts=100)
     timestep = env.reset()
@@ -46,6 +48,10 @@ class Physics(mujoco.Physics):
         self.last_result: PuttResult | None = None
         self._command: tuple[float, float] | None = None
         super().__init__(wrapper.MjData(simulator.data))
+
+    def copy(self, share_model=False):
+        raise NotImplementedError("Physics.copy: a putt is played by its simulator, which is not copied; "
+                                  "load another environment instead")
 
     def reset(self, keyframe_id=None):
         super().reset(keyframe_id)
