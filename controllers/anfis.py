@@ -66,8 +66,6 @@ class ANFIS:
         first_mf = np.concatenate([[0], np.cumsum(self.n_mfs)[:-1]])
         rule_mfs = np.indices(self.n_mfs).reshape(self.n_inputs, -1).T + first_mf  # (R, n_inputs) flat MF index
         self._rule_mfs = rule_mfs
-        self._scatter = np.zeros((rule_mfs.size, self.n_mf_total))  # sums d/d(rule's MF degree) into each MF
-        self._scatter[np.arange(rule_mfs.size), rule_mfs.ravel()] = 1.0
         widths = ranges[:, 1] - ranges[:, 0]
         self._min_a = 1e-3 * widths[self._input_of_mf]
         self.theta = np.zeros((self.n_rules, self.n_inputs + 1))
@@ -118,8 +116,8 @@ class ANFIS:
         X, y = self._batch(X, y)
         forward = self._forward(X)
         d_e_dy = -2.0 * (y - forward.y)
-        grads = [d_e_dy @ jacobian for jacobian in self._premise_jacobians(forward)]
-        return dict(zip("abc", grads), theta=(d_e_dy @ forward.regressors).reshape(self.theta.shape))
+        grads = [_weighted_rows(d_e_dy, jacobian) for jacobian in self._premise_jacobians(forward)]
+        return dict(zip("abc", grads), theta=_weighted_rows(d_e_dy, forward.regressors).reshape(self.theta.shape))
 
     def rls_update(self, x, y_desired):
         """RLS with forgetting on the consequents alone, premises fixed (Eq. 3.3); returns the prior output."""
@@ -147,7 +145,7 @@ class ANFIS:
             return y_before
         if self.mode == "hybrid":
             self.theta += self._rls_step(forward.regressors[0], y_desired - y_before).reshape(self.theta.shape)
-            forward.y = forward.regressors @ self.theta.ravel()
+            forward.y = (forward.regressors * self.theta.ravel()).sum(axis=1)
         # GD: delta = -eta dE/dparam with E = (y_d - y)^2, dE/dy = -2 (y_d - y).
         gain = 2.0 * self.learning_rate * (y_desired - forward.y[0])
         d_a, d_b, d_c = self._premise_jacobians(forward)
@@ -180,7 +178,7 @@ class ANFIS:
             forward = self._forward(X)
             if self.mode == "hybrid" or (self.mode == "lse_then_gd" and epoch == 0):
                 self.theta = np.linalg.lstsq(forward.regressors, y, rcond=None)[0].reshape(self.theta.shape)
-                forward.y = forward.regressors @ self.theta.ravel()
+                forward.y = (forward.regressors * self.theta.ravel()).sum(axis=1)
             train_rmse = float(np.sqrt(np.mean((y - forward.y) ** 2)))
             check_rmse = np.nan if validation_data is None else self.rmse(X_check, y_check)
             for key, value in zip(history, (train_rmse, check_rmse, step_size)):
@@ -191,9 +189,10 @@ class ANFIS:
             if train_rmse <= error_goal:
                 break
             if self.mode != "lse":
-                descent = [(y - forward.y) @ jacobian for jacobian in self._premise_jacobians(forward)]  # -dE/d/2
+                residual = y - forward.y
+                descent = [_weighted_rows(residual, jacobian) for jacobian in self._premise_jacobians(forward)]  # -dE/d/2
                 if self.mode != "hybrid":
-                    descent.append(((y - forward.y) @ forward.regressors).reshape(self.theta.shape))
+                    descent.append(_weighted_rows(residual, forward.regressors).reshape(self.theta.shape))
                 norm = np.sqrt(sum(np.sum(d ** 2) for d in descent))
                 if norm > 0:
                     self._apply_step(*(step_size / norm * d for d in descent))
@@ -230,13 +229,16 @@ class ANFIS:
         total = np.maximum(w.sum(axis=1, keepdims=True), _TINY)
         x_aug = np.column_stack([X, np.ones(X.shape[0])])
         regressors = ((w / total)[:, :, None] * x_aug[:, None, :]).reshape(X.shape[0], -1)
-        return _Pass(offset, abs_u, power, mu, others, total, x_aug, regressors, regressors @ self.theta.ravel())
+        y = (regressors * self.theta.ravel()).sum(axis=1)
+        return _Pass(offset, abs_u, power, mu, others, total, x_aug, regressors, y)
 
     def _premise_jacobians(self, forward):
         """dy/da, dy/db, dy/dc per sample, each (B, n_mf_total) (Eq. 3.4, 3.5; 0 at x = c)."""
-        f = forward.x_aug @ self.theta.T
+        f = (forward.x_aug[:, None, :] * self.theta).sum(axis=-1)
         dy_dw = (f - forward.y[:, None]) / forward.total
-        dy_dmu = (dy_dw[:, :, None] * forward.others).reshape(dy_dw.shape[0], -1) @ self._scatter
+        per_rule = (dy_dw[:, :, None] * forward.others).reshape(dy_dw.shape[0], -1)  # d/d(each rule's MF degree)
+        dy_dmu = np.zeros((dy_dw.shape[0], self.n_mf_total))
+        np.add.at(dy_dmu, (slice(None), self._rule_mfs.ravel()), per_rule)  # summed into each MF
         spread = dy_dmu * forward.power * forward.mu ** 2  # dy/dmu * mu (1 - mu), exact near x = c
         log_u = np.log(np.where(forward.abs_u > 0, forward.abs_u, 1.0))
         two_b = 2.0 * self.b
@@ -245,8 +247,8 @@ class ANFIS:
 
     def _rls_step(self, regressor, error):
         """Sequential LSE with forgetting (Eq. 3.3): updates S, returns the parameter change."""
-        s_h = self.S @ regressor
-        gain = s_h / (self.forgetting + regressor @ s_h)
+        s_h = (self.S * regressor).sum(axis=1)
+        gain = s_h / (self.forgetting + (regressor * s_h).sum())
         self.S -= np.outer(gain, s_h)
         self.S /= self.forgetting
         return gain * error
@@ -292,6 +294,12 @@ class ANFIS:
     @classmethod
     def load(cls, path):
         return cls.from_state_dict(persistence.load_state(path, kind=cls.KIND))
+
+
+def _weighted_rows(weights, rows):
+    """sum_k weights[k] rows[k] (weights @ rows) by elementwise products and numpy's fixed-order sum,
+    not BLAS, whose kernels (FMA or not, blocking) differ from one CPU to another."""
+    return (weights[:, None] * rows).sum(axis=0)
 
 
 def _step_factor(errors, increase, decrease):

@@ -60,8 +60,8 @@ class FuzzyQLearner:
         rules = np.flatnonzero(alpha_norm)
         local = self.choose_local(rng, rules, explore=explore)
         weights = alpha_norm[rules]
-        action = weights @ self.actions[rules, local]
-        q = weights @ self.q[rules, local]
+        action = (weights * self.actions[rules, local]).sum()
+        q = (weights * self.q[rules, local]).sum()
         self._pending = (rules, local, weights, q)
         return action, {"rules": rules, "local": local, "alpha_norm": alpha_norm, "q": q}
 
@@ -69,7 +69,7 @@ class FuzzyQLearner:
         """V*(s) = sum_i alpha_norm_i max_j q_ij."""
         alpha_norm = self.rule_base.truth(state)[1]
         rules = np.flatnonzero(alpha_norm)
-        return alpha_norm[rules] @ self.q[rules].max(axis=1)
+        return (alpha_norm[rules] * self.q[rules].max(axis=1)).sum()
 
     def update(self, reward, next_state, terminal):
         """TD step on the last act(): dQ = r + gamma V*(s') - Q(s, a), V* = 0 if terminal (Eq. 2.10).

@@ -16,6 +16,7 @@ This favours lower hills: the median height is about 0.09 m rather than 0.16 m.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,11 +41,9 @@ def hill_heights(x_m, y_m, *, height_m, centre_m, covariance_m2) -> np.ndarray:
     covariance = np.asarray(covariance_m2, dtype=np.float64)
     if covariance.shape != (2, 2) or not np.allclose(covariance, covariance.T):
         raise ValueError(f"covariance_m2: must be a symmetric 2x2 matrix, got {covariance.tolist()}")
-    try:
-        np.linalg.cholesky(covariance)
-    except np.linalg.LinAlgError:
-        raise ValueError(f"covariance_m2: {covariance.tolist()} is not positive definite") from None
-    inv = np.linalg.inv(covariance)
+    inv = _inverse_2x2(covariance)
+    if not (covariance[0, 0] > 0 and np.all(np.isfinite(inv))):
+        raise ValueError(f"covariance_m2: {covariance.tolist()} is not positive definite")
     dx = np.asarray(x_m, dtype=np.float64) - centre_m[0]
     dy = np.asarray(y_m, dtype=np.float64) - centre_m[1]
     mahalanobis2 = inv[0, 0] * dx**2 + 2 * inv[0, 1] * dx * dy + inv[1, 1] * dy**2
@@ -54,8 +53,16 @@ def hill_heights(x_m, y_m, *, height_m, centre_m, covariance_m2) -> np.ndarray:
 def _slope(point, height_m, centre_m, covariance_m2) -> float:
     """|∇z| of the Eq. 4.1 hill at a point: ∇z = -z Σ⁻¹ (p − μ)."""
     offset = np.asarray(point) - centre_m
-    gradient = np.linalg.solve(covariance_m2, offset)
-    return float(height_m * np.exp(-0.5 * offset @ gradient) * np.linalg.norm(gradient))
+    gradient = (_inverse_2x2(covariance_m2) * offset).sum(axis=1)
+    return float(height_m * np.exp(-0.5 * (offset * gradient).sum()) * math.hypot(*gradient))
+
+
+def _inverse_2x2(matrix) -> np.ndarray:
+    """The inverse of a symmetric 2x2 matrix, written out (no LAPACK: the same bits on every CPU);
+    NaN where it is not positive definite."""
+    (a, b), (_, d) = matrix
+    det = a * d - b * b
+    return np.array([[d, -b], [-b, a]]) / det if det > 0 else np.full((2, 2), np.nan)
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,14 +99,14 @@ def draw_green(rng: np.random.Generator, *, size_m=(5.0, 7.0), min_hill_height_m
             start = _draw_start(rng, size)  # a start too central for a putt this long
         hole = _hole_at_length(rng, size, start, putt_length_range_m)
     line = hole - start
-    left = np.array([-line[1], line[0]]) / np.linalg.norm(line)
+    left = np.array([-line[1], line[0]]) / math.hypot(*line)
     while True:
         centre = (start + rng.uniform(*HILL_ALONG_FRACTIONS) * line
                   + rng.uniform(-HILL_OFFSET_M, HILL_OFFSET_M) * left)
         sigmas = rng.uniform(*HILL_SIGMA_M, size=2)
         angle = rng.uniform(0.0, np.pi)
         rotation = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
-        covariance = rotation @ np.diag(sigmas**2) @ rotation.T
+        covariance = ((rotation * sigmas**2)[:, None, :] * rotation[None, :, :]).sum(axis=-1)  # R diag R^T
         covariance = (covariance + covariance.T) / 2
         height = float(rng.uniform(min_hill_height_m, max_hill_height_m))
         if max(_slope(p, height, centre, covariance) for p in (start, hole)) <= SPOT_SLOPE_MAX:

@@ -40,8 +40,8 @@ def observe(green, *, corridor_half_width_m: float = 1.0) -> np.ndarray:
     y, x = np.meshgrid(np.linspace(0, green.size_m[1], n_rows), np.linspace(0, green.size_m[0], n_cols),
                        indexing="ij")
     offsets = np.stack([x - start[0], y - start[1]], axis=-1)
-    along = offsets @ direction
-    right_m = -(offsets @ left_normal)
+    along = (offsets * direction).sum(axis=-1)  # elementwise, not BLAS: the same bits on every CPU
+    right_m = -(offsets * left_normal).sum(axis=-1)
     corridor = (along >= 0) & (along <= length_m) & (np.abs(right_m) <= corridor_half_width_m)
 
     h_start, h_hole = float(green.height_at(start)), float(green.height_at(hole))

@@ -109,7 +109,7 @@ def miss_of(start_xy, hole_xy, final_xy) -> tuple[float, float]:
     to_hole = np.asarray(hole_xy, float) - np.asarray(start_xy, float)
     to_ball = np.asarray(final_xy, float) - np.asarray(start_xy, float)
     length = float(np.hypot(*to_hole))
-    along = float(to_ball @ to_hole) / length
+    along = float((to_ball * to_hole).sum()) / length
     bearing_miss = wrap_deg(bearing_deg(to_ball) - bearing_deg(to_hole)) if np.hypot(*to_ball) > 1e-9 else 0.0
     return along - length, bearing_miss
 
@@ -124,7 +124,7 @@ def path_miss_of(start_xy, hole_xy, path_xy) -> tuple[float, float]:
     start, hole, path = (np.asarray(a, float) for a in (start_xy, hole_xy, path_xy))
     to_hole = hole - start
     length = float(np.hypot(*to_hole))
-    furthest = float(((path - start) @ to_hole).max()) / length
+    furthest = float(((path - start) * to_hole).sum(axis=1).max()) / length
     away = path[np.hypot(*(path - start).T) > PATH_START_RADIUS_M]
     candidates = away if len(away) else path[-1:]
     nearest = candidates[int(np.argmin(np.hypot(*(candidates - hole).T)))]
