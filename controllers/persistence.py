@@ -2,16 +2,24 @@
 
 A state dict maps names to numeric numpy arrays or to JSON values (numbers, strings, lists, dicts).
 The file is an .npz archive whose `__meta__` entry is UTF-8 JSON bytes holding the format
-version, the learner kind and the JSON values.
+version, the learner kind, the JSON values and the names of the arrays. Loading reads `__meta__`
+and those arrays only (in files written before the names were listed: every other member), each
+member's size checked from its zip and .npy headers before it is read.
 """
 
 import json
+import os
 import zipfile
 
 import numpy as np
 
 FORMAT_VERSION = 1
 _META = "__meta__"
+# Sizes at most, checked before reading: a member's array (the largest a preset allows is RLS's
+# covariance, 40 MB: controllers.presets.MAX_ANFIS_RULES), the JSON metadata, and all members together.
+MAX_MEMBER_BYTES = 256 * 2**20
+MAX_META_BYTES = 64 * 2**20
+MAX_TOTAL_BYTES = 1 << 30
 
 
 class LearnedFileError(ValueError):
@@ -31,28 +39,45 @@ def save_state(path, state, *, kind):
         else:
             values[name] = value
     meta = {"format_version": FORMAT_VERSION, "kind": kind, "values": values}
+    meta["arrays"] = sorted(arrays)
     meta_bytes = np.frombuffer(json.dumps(meta, default=_json_scalar).encode("utf-8"), dtype=np.uint8)
-    with open(path, "wb") as file:
-        np.savez(file, **{_META: meta_bytes}, **arrays)
+    try:
+        with open(path, "wb") as file:
+            np.savez(file, **{_META: meta_bytes}, **arrays)
+    except BaseException:  # a full disk, or an interrupt: leave no half-written file
+        try:
+            os.unlink(path)
+        except OSError:
+            pass
+        raise
 
 
 def load_state(path, *, kind):
     """Read a state dict written by `save_state` for a learner of type `kind`; a file that is not
     one raises LearnedFileError naming it."""
     try:
-        archive = np.load(path, allow_pickle=False)
+        archive = zipfile.ZipFile(path)
+    except FileNotFoundError:
+        raise LearnedFileError(f"{path}: no such file") from None
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as error:
         raise LearnedFileError(f"{path}: not a learned .npz file ({error})") from None
-    if not isinstance(archive, np.lib.npyio.NpzFile):
-        raise LearnedFileError(f"{path}: not a learned .npz file (a single array)")
     with archive:
-        if _META not in archive.files:
+        members = {info.filename[:-4]: info for info in archive.infolist() if info.filename.endswith(".npy")}
+        if _META not in members:
             raise LearnedFileError(f"{path}: not a saved learner state (no {_META} entry)")
         try:
-            meta = json.loads(archive[_META].tobytes().decode("utf-8"))
-            version, found_kind, values = meta.get("format_version"), meta.get("kind"), dict(meta["values"])
-            state = {name: archive[name] for name in archive.files if name != _META}
-        except (OSError, ValueError, KeyError, TypeError, AttributeError, EOFError, zipfile.BadZipFile) as error:
+            meta = json.loads(_read_member(archive, members[_META], MAX_META_BYTES).tobytes().decode("utf-8"))
+            version, found_kind, values = _check_meta(meta)
+            names = meta.get("arrays", sorted(set(members) - {_META}))
+            missing = sorted(set(names) - set(members))
+            if missing:
+                raise ValueError(f"the arrays {missing} it lists are missing")
+            declared = sum(_member_bytes(archive, members[name]) for name in names)
+            if declared > MAX_TOTAL_BYTES:
+                raise ValueError(f"its arrays hold {declared} bytes, more than {MAX_TOTAL_BYTES}")
+            state = {name: _read_member(archive, members[name], MAX_MEMBER_BYTES) for name in names}
+        except (OSError, ValueError, KeyError, TypeError, EOFError, RecursionError, zipfile.BadZipFile,
+                NotImplementedError) as error:
             raise LearnedFileError(f"{path}: damaged learned file ({error})") from None
     if version != FORMAT_VERSION:
         raise LearnedFileError(f"{path}: state format version {version!r}; this code reads version {FORMAT_VERSION}")
@@ -62,12 +87,95 @@ def load_state(path, *, kind):
     return state
 
 
+def _check_meta(meta) -> tuple:
+    """(format version, kind, values) of the JSON metadata, its schema checked."""
+    check_json("metadata", meta, {"format_version": int, "kind": str, "values": dict, "arrays": Nullable([str])},
+               optional=("arrays",))
+    return meta["format_version"], meta["kind"], dict(meta["values"])
+
+
+def _member_header(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> tuple:
+    """(shape, fortran order, dtype, bytes of data) from a member's .npy header, reading the header only."""
+    fmt = np.lib.format
+    with archive.open(info) as file:
+        version = fmt.read_magic(file)
+        if version not in ((1, 0), (2, 0)):
+            raise ValueError(f"member {info.filename}: npy format version {version}, need 1.0 or 2.0")
+        read_header = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
+        shape, fortran_order, dtype = read_header(file)
+    if dtype.hasobject or dtype.kind not in "biuf":
+        raise ValueError(f"member {info.filename}: dtype {dtype} is not numeric")
+    return shape, fortran_order, dtype, int(np.prod(shape, dtype=object)) * dtype.itemsize
+
+
+def _member_bytes(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> int:
+    return _member_header(archive, info)[3]
+
+
+def _read_member(archive: zipfile.ZipFile, info: zipfile.ZipInfo, limit: int) -> np.ndarray:
+    """One member's array, refused before reading if its header states more than `limit` bytes."""
+    size = _member_bytes(archive, info)
+    if size > limit:
+        raise ValueError(f"member {info.filename} holds {size} bytes, more than {limit}")
+    with archive.open(info) as file:
+        return np.lib.format.read_array(file, allow_pickle=False)
+
+
+class Nullable:
+    """A schema for check_json: None, or a value fitting `schema`."""
+
+    def __init__(self, schema):
+        self.schema = schema
+
+
+def check_json(name, value, schema, *, optional=()):
+    """Raise ValueError naming `name` unless JSON `value` fits `schema`: a type (float takes any finite
+    number, int an integer, bool, str, dict, list: any such value), Nullable(schema), [schema] (a list
+    of any length), a tuple of schemas (a list of that length) or a dict {key: schema} (exactly those
+    keys, less those named in `optional`)."""
+    if isinstance(schema, Nullable):
+        if value is not None:
+            check_json(name, value, schema.schema)
+        return
+    if isinstance(schema, type):
+        if schema is float:
+            fits = isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value)
+        elif schema is int:
+            fits = isinstance(value, int) and not isinstance(value, bool)
+        else:
+            fits = isinstance(value, schema)
+        if not fits:
+            raise ValueError(f"{name} must be {'a finite number' if schema is float else schema.__name__}, "
+                             f"got {_brief(value)}")
+        return
+    if isinstance(schema, (list, tuple)):
+        if not isinstance(value, list) or (isinstance(schema, tuple) and len(value) != len(schema)):
+            length = f"{len(schema)} items" if isinstance(schema, tuple) else "a list"
+            raise ValueError(f"{name} must be a list of {length}, got {_brief(value)}")
+        for i, item in enumerate(value):
+            check_json(f"{name}[{i}]", item, schema[i] if isinstance(schema, tuple) else schema[0])
+        return
+    if not isinstance(value, dict):
+        raise ValueError(f"{name} must be an object with keys {sorted(schema)}, got {_brief(value)}")
+    missing = sorted(set(schema) - set(value) - set(optional))
+    unknown = sorted(set(value) - set(schema))
+    if missing or unknown:
+        raise ValueError(f"{name} must have the keys {sorted(schema)}, got {sorted(value)}")
+    for key, item in value.items():
+        check_json(f"{name}.{key}", item, schema[key])
+
+
+def _brief(value) -> str:
+    text = json.dumps(value) if not isinstance(value, np.ndarray) else repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
 def restore_from(path, restore, state):
     """`restore(state)`, with a state that does not fit (KeyError, ValueError, TypeError) reported as
     a LearnedFileError naming `path`."""
     try:
         return restore(state)
-    except (KeyError, ValueError, TypeError) as error:
+    except (KeyError, ValueError, TypeError, RecursionError) as error:
         raise LearnedFileError(f"{path}: {error.args[0] if error.args else error}") from None
 
 

@@ -20,12 +20,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from importlib.resources import files
 from pathlib import Path
 
+from controllers.toml_file import TomlFileError, read_toml
+
 PRESETS_DIR = Path(str(files("controllers") / "presets"))  # package data, beside this module once installed
 MAX_WORDS = 25  # bells per ANFIS input at most (the rules, and RLS's covariance, grow as its power)
+# Rules of one ANFIS at most (words x context_words ** len(context)): with 6 inputs, RLS's covariance
+# over all parameters ("lse") is then at most 2242^2 floats, 40 MB (the bundled presets have 3 to 12).
+MAX_ANFIS_RULES = 256
+MAX_PLANNER_CANDIDATES = 10_000  # putts modelled per candidate grid (the tuned preset: 357 and 81)
+MAX_PLANNER_STEPS = 10_000  # time steps of one modelled roll, max_time_s / step_s (tuned: 600)
 PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")
 ANFIS_MODES = ("hybrid", "gd", "lse_then_gd", "lse")
@@ -205,9 +211,9 @@ def load_preset(name_or_path: str | Path) -> Preset:
         raise PresetError(f"{name_or_path}: preset: neither a bundled preset ({bundled}) nor an existing .toml file")
     where = str(path)
     try:
-        table = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as error:
-        raise PresetError(f"{where}: toml: {error}") from None
+        table = read_toml(path)
+    except TomlFileError as error:
+        raise PresetError(f"{where}: {error}") from None
 
     def numbers(value, field, *, count=None):
         if not isinstance(value, list) or not value or not all(_number(v) and math.isfinite(v) for v in value):
@@ -271,4 +277,36 @@ def load_preset(name_or_path: str | Path) -> Preset:
         if a is not None and len(a.context) != len(a.context_ranges):
             raise PresetError(f"{where}: {name}.anfis.context_ranges: expected one range per context state "
                               f"({len(a.context)}), got {len(a.context_ranges)}")
+        if a is not None and anfis_rules(a) > MAX_ANFIS_RULES:
+            raise PresetError(f"{where}: {name}.anfis.context_words: {a.words} words x {a.context_words} ** "
+                              f"{len(a.context)} context words = {anfis_rules(a)} rules, more than {MAX_ANFIS_RULES} "
+                              f"(RLS's covariance alone would take {_covariance_bytes(a) / 2**30:.3g} GiB)")
+    if preset.planner is not None:
+        _check_planner_work(preset.planner, where)
     return dataclasses.replace(preset, source=where)
+
+
+def anfis_rules(config: ANFISConfig) -> int:
+    """The rule count of an ANFIS: every combination of one word per input."""
+    return config.words * config.context_words ** len(config.context)
+
+
+def _covariance_bytes(config: ANFISConfig) -> int:
+    """RLS's covariance, float64, over the consequents (3 x the words too in mode "lse")."""
+    inputs = 1 + len(config.context)
+    size = anfis_rules(config) * (inputs + 1)
+    if config.mode == "lse":
+        size += 3 * (config.words + len(config.context) * config.context_words)
+    return 8 * size**2
+
+
+def _check_planner_work(planner: PlannerConfig, where: str) -> None:
+    for field in ("coarse_points", "fine_points"):
+        points = getattr(planner, field)
+        if points[0] * points[1] > MAX_PLANNER_CANDIDATES:
+            raise PresetError(f"{where}: planner.{field}: {points[0]} x {points[1]} candidates, more than "
+                              f"{MAX_PLANNER_CANDIDATES}")
+    steps = planner.max_time_s / planner.step_s
+    if steps > MAX_PLANNER_STEPS:
+        raise PresetError(f"{where}: planner.max_time_s: {planner.max_time_s:g} s in steps of {planner.step_s:g} s "
+                          f"is {steps:.0f} steps, more than {MAX_PLANNER_STEPS}")

@@ -35,6 +35,7 @@ import json
 import numpy as np
 
 from controllers import persistence
+from controllers.persistence import Nullable
 from controllers.anfis import ANFIS
 from controllers.fql import FuzzyQLearner
 from controllers.fuzzy import RuleBase
@@ -249,8 +250,12 @@ class MissCorrector:
         return {"previous": self.previous, "bracket": self.bracket}
 
     def load_state(self, state) -> None:
-        """`state` from `state()`; a bare list is a file saved before brackets (its `previous`)."""
+        """`state` from `state()`; a bare list is a file saved before brackets (its `previous`). One
+        that does not fit raises ValueError."""
         state = {"previous": state, "bracket": None} if state is None or isinstance(state, list) else state
+        side = Nullable((float, float, float))  # [u, e, other]
+        persistence.check_json("correctors", state, {"previous": Nullable(([float], float, float)),
+                                                     "bracket": Nullable(([float], side, side))})
         self.previous, self.bracket = state["previous"], state["bracket"]
 
 
@@ -376,8 +381,12 @@ class PuttingAgent:
                 part.load_state_dict({k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)})
             except (KeyError, ValueError) as error:
                 raise ValueError(f"learned {name} part does not fit preset {self.preset.name!r}: {error}") from None
-        self.rng.bit_generator.state = json.loads(state["rng_state"])
-        for name, corrector_state in json.loads(state["correctors"]).items():
+        rng_state = json.loads(state["rng_state"])
+        persistence.check_json("rng_state", rng_state, dict)
+        self.rng.bit_generator.state = rng_state
+        correctors = json.loads(state["correctors"])
+        persistence.check_json("correctors", correctors, {name: object for name in self.correctors})
+        for name, corrector_state in correctors.items():
             self.correctors[name].load_state(corrector_state)
         if self.planner is not None:
             planner = json.loads(state["planner"])

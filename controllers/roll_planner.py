@@ -31,6 +31,8 @@ import math
 
 import numpy as np
 
+from controllers import persistence
+from controllers.persistence import Nullable
 from controllers.roll_model import HillPrior, Launch, LaunchMap, SlopeField, bearing_deg, hole_approach, \
     modelled_approach, path_kinematics, path_pass, stimp_decel_mps2, wrap_deg
 
@@ -287,11 +289,20 @@ class RollPlanner:
                 "passes": self.passes, "samples": field["samples"], "normal": field["normal"], "rhs": field["rhs"]}
 
     def load_state(self, state: dict) -> None:
+        """`state` from `state()`; one that does not fit raises ValueError."""
+        persistence.check_json("planner", state, {
+            "situation": Nullable([float]), "frame": Nullable(((float, float), (float, float), float)),
+            "launches": [(float,) * len(dataclasses.fields(Launch))], "passes": [[float]], "samples": int,
+            "normal": object, "rhs": object}, optional=("passes",))
         self.situation, self.frame, self.field = None, None, None
         self.launches = LaunchMap()
         if state["frame"] is not None:
             start, hole, stimp = state["frame"]
             self._start(state["situation"], start, hole, stimp)
             self.launches.load_state(state["launches"])
+            n = len(self.field.rhs)
+            if np.shape(state["normal"]) != (n, n) or np.shape(state["rhs"]) != (n,):
+                raise ValueError(f"planner: the slope fit's normal equations must have shapes {(n, n)} and {(n,)}, "
+                                 f"got {np.shape(state['normal'])} and {np.shape(state['rhs'])}")
             self.field.load_state({key: state[key] for key in ("normal", "rhs", "samples")})
             self.passes = [list(map(float, p)) for p in state.get("passes", [])]  # files saved before holds have none

@@ -8,7 +8,7 @@ import os
 import sys
 from pathlib import Path
 
-from putter.argument_types import non_negative_int, positive_int
+from putter.argument_types import non_negative_int, positive_int, run_count, worker_count
 
 USAGE_ERROR_EXIT = 2
 
@@ -30,9 +30,17 @@ def _user_errors() -> tuple[type[BaseException], ...]:
     from putter.greens import GreenError
     from putter.recording import RecordingError
     from putter.run_dirs import RunDirectoryError
-    from putter.sim import CommandError
+    from putter.sim import CommandError, SimulationError
 
-    return (UsageError, GreenError, CommandError, RecordingError, PresetError, LearnedFileError, RunDirectoryError)
+    return (UsageError, GreenError, CommandError, RecordingError, PresetError, LearnedFileError, RunDirectoryError,
+            SimulationError)
+
+
+def _os_error_line(error: OSError) -> str:
+    """An OSError (a full disk, a name too long, a permission) as one line naming its path."""
+    paths = [str(p) for p in (error.filename, error.filename2) if p is not None]
+    what = error.strerror or str(error) or type(error).__name__
+    return f"{' -> '.join(paths)}: {what}" if paths else f"{what}"
 
 
 def _cmd_greens_list(args) -> None:
@@ -207,9 +215,9 @@ def build_parser() -> argparse.ArgumentParser:
     experiment = sub.add_parser("experiment", help="run one of the thesis's experiments, or ours beyond it, "
                                 "over many seeds")
     experiment.add_argument("name", help="table4, table5, table6, one_by_one, transfer, baselines or generalize")
-    experiment.add_argument("--runs", type=positive_int, required=True,
+    experiment.add_argument("--runs", type=run_count, required=True,
                             help="runs, one random green each (generalize: held-out greens)")
-    experiment.add_argument("--workers", type=positive_int, default=1, help="worker processes (default 1)")
+    experiment.add_argument("--workers", type=worker_count, default=1, help="worker processes (default 1)")
     experiment.add_argument("--out", required=True,
                             help="results directory; re-running the same command resumes, another is refused")
     experiment.add_argument("--preset", default=None, help="override the experiment's preset")
@@ -246,6 +254,9 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as error:  # writing results: a full disk, a name too long, a file system gone read-only
+        print(f"putter: error: {_os_error_line(error)}", file=sys.stderr)
+        return USAGE_ERROR_EXIT
     return 0
 
 

@@ -17,6 +17,10 @@ Heightfield orientation: PNG row 0 (the image top) is the far end y = size_m[1],
 as on a map; a `.npy` array and `Green.heights_m` have row 0 at y = 0. A PNG
 must be 16-bit grayscale; a `.npy` holds finite heights in metres.
 
+Limits (checked from the file's header, before its pixels are read): at most
+MAX_HEIGHTFIELD_PIXELS pixels, sides of at most MAX_SIDE_M, heights within
+±MAX_ABS_HEIGHT_M (the scene bounds its own grid: putter.scene.MAX_SCENE_CELLS).
+
 Every load error is a `GreenError` with a one-line message
 "<sidecar path>: <field>: <problem>".
 """
@@ -25,13 +29,14 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
+from controllers.toml_file import TomlFileError, read_toml
 from putter.assets import GREENS_DIR
 from putter.rules import BALL_DIAMETER_M, CUP_RADIUS_M
 
@@ -41,7 +46,11 @@ HOLE_EDGE_MARGIN_M = 0.05
 HOLE_MIN_EDGE_DISTANCE_M = CUP_RADIUS_M + HOLE_EDGE_MARGIN_M
 START_MIN_HOLE_DISTANCE_M = CUP_RADIUS_M + BALL_DIAMETER_M  # the ball sits clear of the cup's rim
 STIMP_RANGE_FT = (4.0, 18.0)  # from the slowest greens to beyond the fastest tournament ones
-MAX_SIDE_M = 100.0  # more than any real green; the scene's grid grows with the area
+MAX_SIDE_M = 40.0  # longer than the longest putts holed on tour (about 30 m)
+# 10 M pixels: 80 MB as float64 heights; a 1 cm grid of 1000 m^2, finer than the scene's largest grid.
+MAX_HEIGHTFIELD_PIXELS = 10_000_000
+MAX_ABS_HEIGHT_M = 10.0  # ten times the thesis's tallest hill (1 m); greens rise a metre or two
+NPY_DTYPE_KINDS = "iuf"  # integer or floating heights
 
 PNG_MAX_VALUE = 65535
 PNG_16BIT_GRAY_MODES = ("I;16", "I;16B", "I;16L", "I")
@@ -78,9 +87,16 @@ class Green:
         heights = np.array(self.heights_m, dtype=np.float64)
         if heights.ndim != 2 or min(heights.shape) < 2:
             raise _error(where, "heightfield", f"needs a 2-D grid of at least 2x2, got shape {heights.shape}")
+        if heights.size > MAX_HEIGHTFIELD_PIXELS:
+            raise _error(where, "heightfield", f"{heights.shape[1]} x {heights.shape[0]} grid has {heights.size} "
+                         f"points, more than {MAX_HEIGHTFIELD_PIXELS}")
         n_bad = int(np.count_nonzero(~np.isfinite(heights)))
         if n_bad:
             raise _error(where, "heightfield", f"{n_bad} non-finite heights (NaN or inf)")
+        peak_m = float(np.abs(heights).max())
+        if peak_m > MAX_ABS_HEIGHT_M:
+            raise _error(where, "heightfield", f"heights reach {peak_m:.6g} m; they must lie within "
+                         f"+-{MAX_ABS_HEIGHT_M:g} m (check height_scale_m)")
         heights.flags.writeable = False
         object.__setattr__(self, "heights_m", heights)
         size = _pair(self.size_m)
@@ -210,31 +226,58 @@ _FIELD_KINDS = {
 }
 
 
+def _check_grid_size(path: Path, where, width: int, height: int) -> None:
+    """Refuse a heightfield of more than MAX_HEIGHTFIELD_PIXELS, from the size its header states."""
+    if width * height > MAX_HEIGHTFIELD_PIXELS:
+        raise _error(where, "heightfield", f"{path.name} is {width} x {height} = {width * height} pixels, more "
+                     f"than {MAX_HEIGHTFIELD_PIXELS} (it would take {width * height * 8 / 2**30:.1f} GiB as heights)")
+
+
 def _read_png(path: Path, where) -> np.ndarray:
     try:
-        with Image.open(path) as image:
-            image.load()
-            mode, fmt = image.mode, image.format
-            values = np.asarray(image, dtype=np.float64)
-    except (OSError, SyntaxError, ValueError, Image.DecompressionBombError) as exc:
+        with warnings.catch_warnings():  # the pixel limit below is far under Pillow's bomb warning
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(path) as image:  # reads the header only
+                mode, fmt = image.mode, image.format
+                # Pillow reports 16-bit grayscale as I;16 (older versions: I); the IHDR bit depth (byte 24) settles it.
+                with open(path, "rb") as f:
+                    bit_depth = f.read(25)[24] if fmt == "PNG" else None
+                if mode not in PNG_16BIT_GRAY_MODES or bit_depth != 16:
+                    raise _error(where, "heightfield", f"{path.name} is {fmt} mode {mode!r} with bit depth "
+                                 f"{bit_depth}, need a 16-bit grayscale PNG")
+                _check_grid_size(path, where, *image.size)
+                image.load()
+                values = np.asarray(image, dtype=np.float64)
+    except (OSError, SyntaxError, ValueError, EOFError, Image.DecompressionBombError) as exc:
+        if isinstance(exc, GreenError):
+            raise
         raise _error(where, "heightfield", f"{path.name} cannot be read: {exc}") from exc
-    # Pillow reports 16-bit grayscale as I;16 (older versions: I); the IHDR bit depth (byte 24) settles it.
-    with open(path, "rb") as f:
-        bit_depth = f.read(25)[24] if fmt == "PNG" else None
-    if mode not in PNG_16BIT_GRAY_MODES or bit_depth != 16:
-        raise _error(where, "heightfield", f"{path.name} is {fmt} mode {mode!r} with bit depth {bit_depth}, "
-                     "need a 16-bit grayscale PNG")
     return values[::-1] / PNG_MAX_VALUE
 
 
 def _read_npy(path: Path, where) -> np.ndarray:
+    """A 2-D array of integer or floating heights, its shape and dtype checked from the header before the
+    data is read."""
+    fmt = np.lib.format
     try:
-        values = np.load(path, allow_pickle=False)
+        with open(path, "rb") as file:
+            version = fmt.read_magic(file)
+            if version not in ((1, 0), (2, 0)):
+                raise ValueError(f"npy format version {version[0]}.{version[1]}, need 1.0 or 2.0")
+            read_header = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
+            shape, _, dtype = read_header(file)
+            if dtype.kind not in NPY_DTYPE_KINDS or dtype.hasobject:
+                raise _error(where, "heightfield", f"{path.name} holds dtype {dtype}, need integer or floating "
+                             "heights")
+            if len(shape) != 2:
+                raise _error(where, "heightfield", f"{path.name} has shape {shape}, need a 2-D grid")
+            _check_grid_size(path, where, shape[1], shape[0])
+            file.seek(0)
+            values = fmt.read_array(file, allow_pickle=False)
     except (OSError, ValueError, EOFError) as exc:
+        if isinstance(exc, GreenError):
+            raise
         raise _error(where, "heightfield", f"{path.name} cannot be read: {exc}") from exc
-    if not isinstance(values, np.ndarray) or not (np.issubdtype(values.dtype, np.integer)
-                                                   or np.issubdtype(values.dtype, np.floating)):
-        raise _error(where, "heightfield", f"{path.name} must hold a real-valued array")
     n_bad = int(np.count_nonzero(~np.isfinite(values)))
     if n_bad:
         raise _error(where, "heightfield", f"{path.name} has {n_bad} non-finite values (NaN or inf)")
@@ -246,13 +289,9 @@ def load_green(path: str | Path) -> Green:
     where = path
     path = Path(path)
     try:
-        table = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise _error(where, "sidecar", "file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise _error(where, "sidecar", f"cannot be read: {exc}") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise _error(where, "toml", f"syntax error: {exc}") from exc
+        table = read_toml(path)
+    except TomlFileError as exc:
+        raise _error(where, "sidecar" if exc.field == "file" else exc.field, exc.problem) from None
 
     unknown = sorted(set(table) - set(_FIELD_KINDS))
     if unknown:
@@ -273,7 +312,8 @@ def load_green(path: str | Path) -> Green:
     readers = {".png": _read_png, ".npy": _read_npy}
     if heightfield.suffix.lower() not in readers:
         raise _error(where, "heightfield", f"{heightfield.name}: expected a .png or .npy file")
-    heights_m = readers[heightfield.suffix.lower()](heightfield, where) * table["height_scale_m"]
+    with np.errstate(over="ignore"):  # an overflow gives inf, refused by Green
+        heights_m = readers[heightfield.suffix.lower()](heightfield, where) * table["height_scale_m"]
 
     return Green(
         name=table.get("name", path.stem),

@@ -208,7 +208,8 @@ def _probe_writable(path: Path, flag: str) -> None:
 
 
 def parse_serve_address(value: str) -> tuple[str, int]:
-    """"[HOST:]PORT" -> (host, port); the host defaults to 127.0.0.1."""
+    """"[HOST:]PORT" -> (numeric host, port); the host defaults to 127.0.0.1, and a host name (e.g.
+    localhost) is resolved to its first address, since the server binds numeric addresses only."""
     text = str(value).strip()
     host, sep, port_text = text.rpartition(":")
     if not sep:
@@ -220,7 +221,13 @@ def parse_serve_address(value: str) -> tuple[str, int]:
         raise RecordingError(f"--rerun-serve: {value}: expected [HOST:]PORT, e.g. 9876 or 127.0.0.1:9876") from None
     if not 1 <= port <= 65535:
         raise RecordingError(f"--rerun-serve: {value}: port {port} is outside 1..65535")
-    return host, port
+    try:
+        addresses = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except (OSError, UnicodeError) as exc:
+        raise RecordingError(f"--rerun-serve: {value}: cannot resolve host {host!r} "
+                             f"({getattr(exc, 'strerror', None) or exc})") from None
+    ipv4 = [address for family, *_, address in addresses if family == socket.AF_INET]
+    return (ipv4 or [addresses[0][4]])[0][0], port
 
 
 def _check_serve_address(host: str, port: int, value: str) -> None:

@@ -18,12 +18,17 @@ from scipy.ndimage import map_coordinates
 
 from putter.assets import SCENE_XML, STIMP_CALIBRATION
 from putter.contact_plane import TangentPlane
+from putter.greens import GreenError
 from putter.rules import BALL_RADIUS_M, CUP_DEPTH_M, CUP_RADIUS_M
 
 SWING_PIVOT_HEIGHT_M = 0.8
 BACKSWING_RAD = 0.15
 HFIELD_BASE_M = 0.1
 ROLL_CONTACTS = ("hfield", "tangent_plane")
+# The scene's grid at most: 400 m^2 at 1 cm cells, e.g. 20 x 20 m (the thesis's green is 5 x 7 m).
+# Building it takes about SCENE_BYTES_PER_CELL bytes a cell at its peak (scripts/measure_scene_memory.py).
+MAX_SCENE_CELLS = 4_000_000
+SCENE_BYTES_PER_CELL = 60
 
 
 @dataclasses.dataclass(frozen=True)
@@ -183,8 +188,20 @@ def _add_crossed_twin(spec: mujoco.MjSpec, green_geom, normalised: np.ndarray) -
     return _elevations_file(twin, "green_crossed.bin", np.ascontiguousarray(normalised.T[::-1, :]))
 
 
+def check_scene_size(green, cell_m: float) -> None:
+    """Raise GreenError (naming the green's sidecar and size_m) if its grid at `cell_m` has more than
+    MAX_SCENE_CELLS cells; computed from the sizes, before anything is allocated."""
+    columns, rows = (int(np.ceil(extent / cell_m)) + 2 for extent in green.size_m)
+    if columns * rows > MAX_SCENE_CELLS:
+        where = green.source if green.source is not None else f"<green {green.name!r}>"
+        raise GreenError(f"{where}: size_m: {green.size_m[0]:g} x {green.size_m[1]:g} m at {cell_m:g} m cells is "
+                         f"{columns * rows} scene cells, more than {MAX_SCENE_CELLS} (building it would take about "
+                         f"{columns * rows * SCENE_BYTES_PER_CELL / 2**30:.1f} GiB)")
+
+
 def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
     """Compile the putting scene for `green` (a putter.greens.Green)."""
+    check_scene_size(green, settings.cell_m)
     x_m, y_m = hole_aligned_axes(green, settings.cell_m)
     heights = resample_heights(green, x_m, y_m)
     plane = TangentPlane(heights.copy(), x_m, y_m) if settings.roll_contact == "tangent_plane" else None  # uncarved

@@ -45,7 +45,7 @@ def test_pickled_object_arrays_are_refused(tmp_path):
     meta = {"format_version": persistence.FORMAT_VERSION, "kind": "Thing", "values": {}}
     np.savez(path, __meta__=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
              payload=np.array([{"x": 1}], dtype=object))
-    with pytest.raises(ValueError, match="allow_pickle"):
+    with pytest.raises(ValueError, match="payload.npy: dtype object is not numeric"):
         persistence.load_state(path, kind="Thing")
 
 
