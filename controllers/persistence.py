@@ -44,11 +44,13 @@ def save_state(path, state, *, kind):
     try:
         with open(path, "wb") as file:
             np.savez(file, **{_META: meta_bytes}, **arrays)
-    except BaseException:  # a full disk, or an interrupt: leave no half-written file
+    except BaseException as error:  # a full disk, or an interrupt: leave no half-written file
         try:
             os.unlink(path)
         except OSError:
             pass
+        if isinstance(error, OSError) and error.filename is None:  # a failed write names no file
+            raise OSError(error.errno, error.strerror or str(error), os.fspath(path)) from None
         raise
 
 
@@ -68,13 +70,16 @@ def load_state(path, *, kind):
         try:
             meta = json.loads(_read_member(archive, members[_META], MAX_META_BYTES).tobytes().decode("utf-8"))
             version, found_kind, values = _check_meta(meta)
-            names = meta.get("arrays", sorted(set(members) - {_META}))
+            names = [name for name in meta.get("arrays", sorted(members)) if name != _META]
             missing = sorted(set(names) - set(members))
             if missing:
                 raise ValueError(f"the arrays {missing} it lists are missing")
-            declared = sum(_member_bytes(archive, members[name]) for name in names)
-            if declared > MAX_TOTAL_BYTES:
-                raise ValueError(f"its arrays hold {declared} bytes, more than {MAX_TOTAL_BYTES}")
+            sizes = {name: _member_bytes(archive, members[name]) for name in names}
+            for name, size in sizes.items():
+                if size > MAX_MEMBER_BYTES:
+                    raise ValueError(f"member {name}.npy holds {size} bytes, more than {MAX_MEMBER_BYTES}")
+            if sum(sizes.values()) > MAX_TOTAL_BYTES:
+                raise ValueError(f"its arrays hold {sum(sizes.values())} bytes, more than {MAX_TOTAL_BYTES}")
             state = {name: _read_member(archive, members[name], MAX_MEMBER_BYTES) for name in names}
         except (OSError, ValueError, KeyError, TypeError, EOFError, RecursionError, zipfile.BadZipFile,
                 NotImplementedError) as error:

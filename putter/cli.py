@@ -36,11 +36,15 @@ def _user_errors() -> tuple[type[BaseException], ...]:
             SimulationError)
 
 
-def _os_error_line(error: OSError) -> str:
-    """An OSError (a full disk, a name too long, a permission) as one line naming its path."""
+def _os_error_line(error: OSError, args) -> str:
+    """An OSError (a full disk, a name too long, a permission) as one line naming its path, or the
+    results directory being written when the error names none."""
     paths = [str(p) for p in (error.filename, error.filename2) if p is not None]
     what = error.strerror or str(error) or type(error).__name__
-    return f"{' -> '.join(paths)}: {what}" if paths else f"{what}"
+    if paths:
+        return f"{' -> '.join(paths)}: {what}"
+    out = getattr(args, "out", None)
+    return f"--out: {out}: writing the results: {what}" if out else what
 
 
 def _cmd_greens_list(args) -> None:
@@ -255,7 +259,7 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except OSError as error:  # writing results: a full disk, a name too long, a file system gone read-only
-        print(f"putter: error: {_os_error_line(error)}", file=sys.stderr)
+        print(f"putter: error: {_os_error_line(error, args)}", file=sys.stderr)
         return USAGE_ERROR_EXIT
     return 0
 

@@ -25,10 +25,10 @@ SWING_PIVOT_HEIGHT_M = 0.8
 BACKSWING_RAD = 0.15
 HFIELD_BASE_M = 0.1
 ROLL_CONTACTS = ("hfield", "tangent_plane")
-# The scene's grid at most: 400 m^2 at 1 cm cells, e.g. 20 x 20 m (the thesis's green is 5 x 7 m).
+# The scene's grid at most: a 20 x 20 m green at 1 cm cells (2002 x 2002 vertices; the thesis's is 5 x 7 m).
 # Building it takes about SCENE_BYTES_PER_CELL bytes a cell at its peak (scripts/measure_scene_memory.py).
-MAX_SCENE_CELLS = 4_000_000
-SCENE_BYTES_PER_CELL = 60
+MAX_SCENE_CELLS = 4_100_000
+SCENE_BYTES_PER_CELL = 64
 
 
 @dataclasses.dataclass(frozen=True)
