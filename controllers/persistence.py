@@ -61,7 +61,7 @@ def load_state(path, *, kind):
         archive = zipfile.ZipFile(path)
     except FileNotFoundError:
         raise LearnedFileError(f"{path}: no such file") from None
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as error:
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, NotImplementedError) as error:
         raise LearnedFileError(f"{path}: not a learned .npz file ({error})") from None
     with archive:
         members = {info.filename[:-4]: info for info in archive.infolist() if info.filename.endswith(".npy")}
@@ -82,7 +82,7 @@ def load_state(path, *, kind):
                 raise ValueError(f"its arrays hold {sum(sizes.values())} bytes, more than {MAX_TOTAL_BYTES}")
             state = {name: _read_member(archive, members[name], MAX_MEMBER_BYTES) for name in names}
         except (OSError, ValueError, KeyError, TypeError, EOFError, RecursionError, zipfile.BadZipFile,
-                NotImplementedError) as error:
+                NotImplementedError, RuntimeError) as error:  # RuntimeError: an encrypted member
             raise LearnedFileError(f"{path}: damaged learned file ({error})") from None
     if version != FORMAT_VERSION:
         raise LearnedFileError(f"{path}: state format version {version!r}; this code reads version {FORMAT_VERSION}")

@@ -298,7 +298,7 @@ class PuttingAgent:
         }
         self.planner = None if preset.planner is None else RollPlanner(
             preset.planner, swing_limits=command_limits["strength"], yaw_limits=command_limits["direction"],
-            aim_past_hole_m=preset.strength.aim_past_hole_m)
+            aim_past_hole_m=preset.strength.aim_past_hole_m, source=preset.source or preset.name)
 
     def act(self, states, *, explore: bool = True) -> dict[str, PartDecision]:
         """Each part's decision and motor command for observed states s1..s5. With a planner, the

@@ -97,13 +97,16 @@ def path_kinematics(times_s, path_xy, quats_wxyz, hole_xy, *, ball_radius_m: flo
                           float(times[index[first]] - times[moved[0]]))
 
 
+GRID_CELL_M = 0.05  # the slope model's gradient grid, sampled bilinearly along the modelled rolls
+
+
 class SlopeField:
     """H(p) = Σ w_k exp(-|p - c_k|² / 2s²) over a square grid of centres c_k (spacing s), fitted
     with the rolling resistance c to a = -∇H(p) - c v̂ by ridge least squares (`ridge` on the
     weights). Normal equations accumulate, so a fit costs one small solve however many paths."""
 
     def __init__(self, lower_m, upper_m, *, spacing_m: float, ridge: float, smoothing: float,
-                 decel_prior_mps2: float, decel_prior_weight: float, grid_cell_m: float = 0.05):
+                 decel_prior_mps2: float, decel_prior_weight: float, grid_cell_m: float = GRID_CELL_M):
         self.lower, self.upper = np.asarray(lower_m, float), np.asarray(upper_m, float)
         self.spacing_m = spacing_m
         self._centre_x, self._centre_y = (np.arange(lo, hi + spacing_m / 2, spacing_m)

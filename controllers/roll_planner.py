@@ -33,7 +33,7 @@ import numpy as np
 
 from controllers import persistence
 from controllers.persistence import Nullable
-from controllers.roll_model import HillPrior, Launch, LaunchMap, SlopeField, bearing_deg, hole_approach, \
+from controllers.roll_model import GRID_CELL_M, HillPrior, Launch, LaunchMap, SlopeField, bearing_deg, hole_approach, \
     modelled_approach, path_kinematics, path_pass, stimp_decel_mps2, wrap_deg
 
 STRENGTH_WINDOW_M = (-0.3, 0.6)  # the strength reading within this of the goal is fine (the ball drops up to ~1 m/s)
@@ -43,6 +43,11 @@ FAST_SIDE_M = 0.015  # ... and the side tolerance then (the cup takes 1.4 m/s up
 CENTRE_WEIGHT = 0.5  # inside the window, the cost of its edge against its centre (a margin for the model's errors)
 BIAS_LIMITS_M = (0.5, 0.3)  # a model this far off the last putt is in another regime (crested, or not): no plan
 NEWTON_STEPS = 3
+# The slope model's size at most, counted before it is allocated: its normal equations hold (bumps + 1)^2
+# floats (4097^2: 134 MB), its gradient grid 16 bytes a cell (64 MB). The tuned preset on the largest
+# green (a putt across 40 x 10 m: putter.greens.MAX_SIDE_M, putter.scene.MAX_SCENE_CELLS) needs 3996.
+MAX_SLOPE_BUMPS = 4096
+MAX_SLOPE_GRID_CELLS = 4_000_000
 NEARNESS_WEIGHT = 0.1  # cost of moving the whole coarse span, against 1 for a miss of one tolerance
 HOLD_SPEED_MPS = 1.55  # a pass that reached the hole this slowly would drop, centred (1.54-1.82 m/s by bearing) ...
 HOLD_SIDE_M = 1.0  # ... and this close to it: the next putt keeps its swing and only re-aims
@@ -81,8 +86,9 @@ class RollPlanner:
     """Plans on one green at a time: `situation` (the observed states) changing starts afresh."""
 
     def __init__(self, config, *, swing_limits: tuple[float, float], yaw_limits: tuple[float, float],
-                 aim_past_hole_m: float):
+                 aim_past_hole_m: float, source: str = "preset"):
         self.config = config
+        self.source = source  # the preset's file, named in a refusal
         self.swing_limits, self.yaw_limits = swing_limits, yaw_limits
         self.aim_past_hole_m = aim_past_hole_m
         self.situation: list | None = None
@@ -94,11 +100,25 @@ class RollPlanner:
     def _start(self, situation: list, start_xy, hole_xy, stimp_ft: float) -> None:
         c = self.config
         start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)
+        self._check_model_size(np.abs(hole - start) + 2 * c.margin_m)
         self.situation, self.frame = situation, (start.tolist(), hole.tolist(), float(stimp_ft))
         self.field = SlopeField(np.minimum(start, hole) - c.margin_m, np.maximum(start, hole) + c.margin_m,
                                 spacing_m=c.spacing_m, ridge=c.ridge, smoothing=c.smoothing, decel_prior_mps2=stimp_decel_mps2(stimp_ft),
                                 decel_prior_weight=c.decel_prior_weight)
         self.passes = []
+
+    def _check_model_size(self, box_m: np.ndarray) -> None:
+        """Refuse (PresetError) a slope model over `box_m` (x, y) with more than MAX_SLOPE_BUMPS bumps or
+        MAX_SLOPE_GRID_CELLS cells of its gradient grid, counted before either is allocated."""
+        from controllers.presets import PresetError
+
+        bumps = math.prod(int(side / self.config.spacing_m + 0.5) + 1 for side in box_m)
+        cells = math.prod(int(side / GRID_CELL_M + 0.5) + 1 for side in box_m)
+        if bumps > MAX_SLOPE_BUMPS or cells > MAX_SLOPE_GRID_CELLS:
+            raise PresetError(f"{self.source}: planner.spacing_m: a {box_m[0]:g} x {box_m[1]:g} m slope model "
+                              f"(the putt and margin_m {self.config.margin_m:g} m around it) has {bumps} bumps at "
+                              f"{self.config.spacing_m:g} m and {cells} grid cells; the limits are {MAX_SLOPE_BUMPS} "
+                              f"and {MAX_SLOPE_GRID_CELLS}")
 
     def observe(self, situation: list, swing_radps: float, yaw_deg: float, putt: PuttPath) -> None:
         """Add one putt's path to the model."""

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from PIL import Image, ImageFile
 
-from controllers import persistence, presets
+from controllers import persistence, presets, roll_planner
 from controllers.toml_file import MAX_TOML_BYTES
 from putter import greens, scene
 from putter.cli import main
@@ -232,6 +232,19 @@ def test_a_planner_past_its_work_limits_is_refused(tmp_path, line, field):
     text = "\n".join(line if row.startswith(f"{key} =") else row for row in text.splitlines())
     with pytest.raises(presets.PresetError, match=rf"p.toml: {field}: .*more than"):
         presets.load_preset(preset_file(tmp_path, text))
+
+
+def test_a_planner_slope_model_past_its_limit_is_refused_before_allocating(capsys, tmp_path):
+    text = bundled_preset_text("tuned").replace("spacing_m = 0.4 ", "spacing_m = 0.01 ")
+    code, out, err = run(capsys, *TRAIN_ONE_PUTT, "--preset", preset_file(tmp_path, text), "--out", tmp_path / "r")
+    assert_one_line_error(code, out, err, "p.toml", "planner.spacing_m", "bumps", f"{roll_planner.MAX_SLOPE_BUMPS}")
+
+
+def test_the_tuned_planner_fits_the_largest_putt_box():
+    planner = roll_planner.RollPlanner(presets.load_preset("tuned").planner, swing_limits=(0.1, 10.0),
+                                       yaw_limits=(-180.0, 180.0), aim_past_hole_m=0.0)
+    margin_m = 2 * planner.config.margin_m
+    planner._check_model_size(np.array([greens.MAX_SIDE_M + margin_m, 10.0 + margin_m]))
 
 
 # ---- 9: one line and exit 2, never a traceback -----------------------------------------
