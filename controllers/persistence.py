@@ -8,6 +8,7 @@ member's size checked from its zip and .npy headers before it is read.
 """
 
 import json
+import math
 import os
 import zipfile
 
@@ -99,22 +100,19 @@ def _check_meta(meta) -> tuple:
     return meta["format_version"], meta["kind"], dict(meta["values"])
 
 
-def _member_header(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> tuple:
-    """(shape, fortran order, dtype, bytes of data) from a member's .npy header, reading the header only."""
+def _member_bytes(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> int:
+    """The bytes of data a member's .npy header states (reading the header only); a member that is not
+    a numeric array raises ValueError."""
     fmt = np.lib.format
     with archive.open(info) as file:
         version = fmt.read_magic(file)
         if version not in ((1, 0), (2, 0)):
             raise ValueError(f"member {info.filename}: npy format version {version}, need 1.0 or 2.0")
         read_header = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
-        shape, fortran_order, dtype = read_header(file)
+        shape, _, dtype = read_header(file)
     if dtype.hasobject or dtype.kind not in "biuf":
         raise ValueError(f"member {info.filename}: dtype {dtype} is not numeric")
-    return shape, fortran_order, dtype, int(np.prod(shape, dtype=object)) * dtype.itemsize
-
-
-def _member_bytes(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> int:
-    return _member_header(archive, info)[3]
+    return math.prod(shape) * dtype.itemsize
 
 
 def _read_member(archive: zipfile.ZipFile, info: zipfile.ZipInfo, limit: int) -> np.ndarray:
@@ -144,7 +142,7 @@ def check_json(name, value, schema, *, optional=()):
         return
     if isinstance(schema, type):
         if schema is float:
-            fits = isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value)
+            fits = _finite_number(value)
         elif schema is int:
             fits = isinstance(value, int) and not isinstance(value, bool)
         else:
@@ -155,8 +153,8 @@ def check_json(name, value, schema, *, optional=()):
         return
     if isinstance(schema, (list, tuple)):
         if not isinstance(value, list) or (isinstance(schema, tuple) and len(value) != len(schema)):
-            length = f"{len(schema)} items" if isinstance(schema, tuple) else "a list"
-            raise ValueError(f"{name} must be a list of {length}, got {_brief(value)}")
+            length = f"a list of {len(schema)} items" if isinstance(schema, tuple) else "a list"
+            raise ValueError(f"{name} must be {length}, got {_brief(value)}")
         for i, item in enumerate(value):
             check_json(f"{name}[{i}]", item, schema[i] if isinstance(schema, tuple) else schema[0])
         return
@@ -168,6 +166,15 @@ def check_json(name, value, schema, *, optional=()):
         raise ValueError(f"{name} must have the keys {sorted(schema)}, got {sorted(value)}")
     for key, item in value.items():
         check_json(f"{name}.{key}", item, schema[key])
+
+
+def _finite_number(value) -> bool:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer beyond the floats
+        return False
 
 
 def _brief(value) -> str:

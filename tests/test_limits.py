@@ -19,32 +19,9 @@ from putter import greens, scene
 from putter.cli import main
 from putter.greens import GREENS_DIR, GreenError, load_green
 from putter.recording import Recorder, parse_serve_address
+from test_cli import assert_one_line_error, run, write_sidecar
 
 TRAIN_ONE_PUTT = ["train", "--green", "flat", "--seed", "0", "--episodes", "1", "--max-putts", "1"]
-
-
-def run(capsys, *argv) -> tuple[int, str, str]:
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def assert_one_line_error(code, out, err, *needles):
-    assert code == 2, (code, out, err)
-    assert "Traceback" not in err
-    lines = err.splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("putter: error: ")
-    for needle in needles:
-        assert str(needle) in lines[0], lines[0]
-
-
-def sidecar(folder: Path, heightfield: str, **overrides) -> Path:
-    fields = {"heightfield": f'"{heightfield}"', "size_m": "[1.0, 1.0]", "height_scale_m": "1.0",
-              "start_m": "[0.5, 0.2]", "hole_m": "[0.5, 0.8]", "stimp_ft": "10.0", **overrides}
-    path = folder / "g.toml"
-    path.write_text("".join(f"{k} = {v}\n" for k, v in fields.items()), encoding="utf-8")
-    return path
 
 
 def putt(capsys, green: Path):
@@ -69,8 +46,8 @@ def png_header_only(path: Path, width: int, height: int) -> None:
 def test_a_png_past_the_pixel_limit_is_refused_from_its_header(capsys, tmp_path, monkeypatch, recwarn):
     png_header_only(tmp_path / "big.png", 12000, 12000)
     monkeypatch.setattr(ImageFile.ImageFile, "load", lambda self: pytest.fail("the pixels were decoded"))
-    code, out, err = putt(capsys, sidecar(tmp_path, "big.png"))
-    assert_one_line_error(code, out, err, "g.toml", "heightfield", "12000 x 12000", str(greens.MAX_HEIGHTFIELD_PIXELS))
+    code, out, err = putt(capsys, write_sidecar(tmp_path, "big.png"))
+    assert_one_line_error(code, out, err, "bad.toml", "heightfield", "12000 x 12000", str(greens.MAX_HEIGHTFIELD_PIXELS))
     assert not [w for w in recwarn if issubclass(w.category, Image.DecompressionBombWarning)]
 
 
@@ -78,7 +55,7 @@ def test_a_png_within_the_limit_still_loads(tmp_path):
     values = np.zeros((30, 20), np.uint16)
     values[10, 5] = 65535
     Image.fromarray(values).save(tmp_path / "ok.png")
-    green = load_green(sidecar(tmp_path, "ok.png"))
+    green = load_green(write_sidecar(tmp_path, "ok.png"))
     assert green.heights_m.shape == (30, 20) and green.heights_m.max() == 1.0
 
 
@@ -91,29 +68,29 @@ def npy_header_only(path: Path, shape, dtype="<f8") -> None:
 def test_an_npy_whose_header_claims_a_huge_grid_is_refused_before_reading(capsys, tmp_path, monkeypatch):
     npy_header_only(tmp_path / "big.npy", (100_000, 100_000))
     monkeypatch.setattr(np.lib.format, "read_array", lambda *a, **k: pytest.fail("the array was read"))
-    code, out, err = putt(capsys, sidecar(tmp_path, "big.npy"))
-    assert_one_line_error(code, out, err, "g.toml", "heightfield", "100000 x 100000", "74.5 GiB")
+    code, out, err = putt(capsys, write_sidecar(tmp_path, "big.npy"))
+    assert_one_line_error(code, out, err, "bad.toml", "heightfield", "100000 x 100000", "74.5 GiB")
 
 
 @pytest.mark.parametrize("shape, dtype, problem", [((10, 10), "|O", "dtype object"), ((10, 10), "<c16", "complex"),
                                                    ((4, 4, 4), "<f8", "need a 2-D grid")])
 def test_an_npy_of_the_wrong_dtype_or_shape_is_refused_from_its_header(capsys, tmp_path, shape, dtype, problem):
     npy_header_only(tmp_path / "h.npy", shape, dtype)
-    code, out, err = putt(capsys, sidecar(tmp_path, "h.npy"))
-    assert_one_line_error(code, out, err, "g.toml", "heightfield", problem)
+    code, out, err = putt(capsys, write_sidecar(tmp_path, "h.npy"))
+    assert_one_line_error(code, out, err, "bad.toml", "heightfield", problem)
 
 
 def test_a_green_past_the_side_limit_is_refused(capsys, tmp_path):
     np.save(tmp_path / "h.npy", np.zeros((2, 2)))
-    code, out, err = putt(capsys, sidecar(tmp_path, "h.npy", size_m="[100.0, 100.0]", hole_m="[50.0, 90.0]"))
-    assert_one_line_error(code, out, err, "g.toml", "size_m", f"at most {greens.MAX_SIDE_M:g} m")
+    code, out, err = putt(capsys, write_sidecar(tmp_path, "h.npy", size_m="[100.0, 100.0]", hole_m="[50.0, 90.0]"))
+    assert_one_line_error(code, out, err, "bad.toml", "size_m", f"at most {greens.MAX_SIDE_M:g} m")
 
 
 def test_a_green_past_the_scene_cell_limit_is_refused_before_its_grid_is_built(capsys, tmp_path, monkeypatch):
     np.save(tmp_path / "h.npy", np.zeros((2, 2)))
     monkeypatch.setattr(scene, "resample_heights", lambda *a: pytest.fail("the grid was built"))
-    code, out, err = putt(capsys, sidecar(tmp_path, "h.npy", size_m="[25.0, 25.0]", hole_m="[12.0, 20.0]"))
-    assert_one_line_error(code, out, err, "g.toml", "size_m", "scene cells", str(scene.MAX_SCENE_CELLS), "GiB")
+    code, out, err = putt(capsys, write_sidecar(tmp_path, "h.npy", size_m="[25.0, 25.0]", hole_m="[12.0, 20.0]"))
+    assert_one_line_error(code, out, err, "bad.toml", "size_m", "scene cells", str(scene.MAX_SCENE_CELLS), "GiB")
 
 
 @pytest.mark.parametrize("side_m, fits", [(20.0, True), (20.3, False)])
@@ -258,10 +235,10 @@ def test_a_non_utf8_preset_is_one_line(capsys, tmp_path):
 
 def test_a_non_utf8_sidecar_is_one_line(capsys, tmp_path):
     np.save(tmp_path / "h.npy", np.zeros((2, 2)))
-    path = sidecar(tmp_path, "h.npy", notes='"\xe9t\xe9"')
+    path = write_sidecar(tmp_path, "h.npy", notes='"\xe9t\xe9"')
     path.write_bytes(path.read_text(encoding="utf-8").encode("latin-1"))
     code, out, err = putt(capsys, path)
-    assert_one_line_error(code, out, err, "g.toml", "not UTF-8")
+    assert_one_line_error(code, out, err, "bad.toml", "not UTF-8")
 
 
 def test_deeply_nested_toml_is_one_line(capsys, tmp_path):
@@ -269,9 +246,9 @@ def test_deeply_nested_toml_is_one_line(capsys, tmp_path):
     preset = preset_file(tmp_path, nested)
     code, out, err = run(capsys, *TRAIN_ONE_PUTT, "--preset", preset, "--out", tmp_path / "r")
     assert_one_line_error(code, out, err, "p.toml", "toml", "nested too deeply")
-    green = tmp_path / "g.toml"
+    green = tmp_path / "bad.toml"
     green.write_text(nested, encoding="utf-8")
-    assert_one_line_error(*putt(capsys, green), "g.toml", "toml", "nested too deeply")
+    assert_one_line_error(*putt(capsys, green), "bad.toml", "toml", "nested too deeply")
 
 
 def test_a_toml_file_past_the_size_limit_is_refused(capsys, tmp_path):
@@ -322,14 +299,14 @@ def test_absurd_heights_are_refused_at_validation(capsys, tmp_path):
     heights = np.full((3, 3), 2**62 - 1, dtype=np.int64)
     heights[0, 0] = 0
     np.save(tmp_path / "h.npy", heights)
-    code, out, err = putt(capsys, sidecar(tmp_path, "h.npy"))
-    assert_one_line_error(code, out, err, "g.toml", "heightfield", "heights reach", f"{greens.MAX_ABS_HEIGHT_M:g} m")
+    code, out, err = putt(capsys, write_sidecar(tmp_path, "h.npy"))
+    assert_one_line_error(code, out, err, "bad.toml", "heightfield", "heights reach", f"{greens.MAX_ABS_HEIGHT_M:g} m")
 
 
 def test_a_heightfield_whose_scale_overflows_is_refused_without_warnings(capsys, tmp_path, recwarn):
     np.save(tmp_path / "h.npy", np.full((2, 2), 1e300))
-    code, out, err = putt(capsys, sidecar(tmp_path, "h.npy", height_scale_m="1e300"))
-    assert_one_line_error(code, out, err, "g.toml", "heightfield", "non-finite")
+    code, out, err = putt(capsys, write_sidecar(tmp_path, "h.npy", height_scale_m="1e300"))
+    assert_one_line_error(code, out, err, "bad.toml", "heightfield", "non-finite")
     assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
 
 

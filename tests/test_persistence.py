@@ -54,3 +54,21 @@ def test_check_state_names_missing_keys_and_shapes():
         persistence.check_state({}, {"q": (2,)})
     with pytest.raises(ValueError, match=r"state\['q'\] must have shape \(2,\)"):
         persistence.check_state({"q": np.ones(3)}, {"q": (2,)})
+
+
+@pytest.mark.parametrize("value, problem", [
+    ({"a": [1.0, 2.0], "b": None}, None),
+    ({"a": [1.0, 10**400], "b": None}, r"x.a\[1\] must be a finite number"),
+    ({"a": [1.0, True], "b": None}, r"x.a\[1\] must be a finite number"),
+    ({"a": [], "b": [1, 2]}, r"x.b must be a list of 3 items"),
+    ({"a": [], "b": [1, "2", 3]}, r"x.b\[1\] must be int"),
+    ({"a": []}, "x must have the keys"),
+    ([], "x must be an object"),
+])
+def test_check_json_names_the_first_value_that_does_not_fit(value, problem):
+    schema = {"a": [float], "b": persistence.Nullable((int, int, int))}
+    if problem is None:
+        persistence.check_json("x", value, schema)
+    else:
+        with pytest.raises(ValueError, match=problem):
+            persistence.check_json("x", value, schema)
