@@ -152,7 +152,7 @@ def check_json(name, value, schema, *, optional=()):
                              f"got {_brief(value)}")
         return
     if isinstance(schema, (list, tuple)):
-        if not isinstance(value, list) or (isinstance(schema, tuple) and len(value) != len(schema)):
+        if not isinstance(value, (list, tuple)) or (isinstance(schema, tuple) and len(value) != len(schema)):
             length = f"a list of {len(schema)} items" if isinstance(schema, tuple) else "a list"
             raise ValueError(f"{name} must be {length}, got {_brief(value)}")
         for i, item in enumerate(value):
@@ -166,6 +166,20 @@ def check_json(name, value, schema, *, optional=()):
         raise ValueError(f"{name} must have the keys {sorted(schema)}, got {sorted(value)}")
     for key, item in value.items():
         check_json(f"{name}.{key}", item, schema[key])
+
+
+def schema_of(value):
+    """The check_json schema that JSON `value` fits exactly: its types, list lengths and keys."""
+    for kind in (bool, int, float, str):  # bool first: True is an int too
+        if isinstance(value, kind):
+            return kind
+    if value is None:
+        return type(None)
+    if isinstance(value, (list, tuple)):
+        return tuple(schema_of(item) for item in value)
+    if isinstance(value, dict):
+        return {key: schema_of(item) for key, item in value.items()}
+    return object
 
 
 def _finite_number(value) -> bool:

@@ -375,6 +375,10 @@ class PuttingAgent:
     def load_state_dict(self, state: dict) -> None:
         if state.get("version") != STATE_VERSION:
             raise ValueError(f"agent state version {state.get('version')!r}; this code reads {STATE_VERSION}")
+        parts = tuple(f"{name}." for name in self.parts)
+        for key, value in self.state_dict().items():  # the parts' JSON values: of the types this agent's have
+            if key.startswith(parts) and not isinstance(value, np.ndarray) and key in state:
+                persistence.check_json(key, state[key], persistence.schema_of(value))
         for name, part in self.parts.items():
             prefix = f"{name}."
             try:

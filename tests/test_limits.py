@@ -279,6 +279,8 @@ def rewrite_values(path: Path, **changes) -> None:
      "correctors.previous[1]"),
     ({"rng_state": "[1, 2]"}, "rng_state"),
     ({"correctors": 7}, "learned.npz"),
+    ({"strength.fql.learning_rate": [0.1]}, "strength.fql.learning_rate must be a finite number"),
+    ({"direction.fql.rule_base": {"variables": [], "tnorm": "product"}}, "direction.fql.rule_base.variables"),
 ])
 def test_learned_metadata_of_the_wrong_type_is_one_line(capsys, tmp_path, changes, field):
     path = learned_file(tmp_path, capsys)
