@@ -36,6 +36,12 @@ def _user_errors() -> tuple[type[BaseException], ...]:
             SimulationError)
 
 
+def _one_line(text: str) -> str:
+    """`text` with its line breaks and other unprintable characters (from a file's keys or names)
+    escaped, so that an error is one line on the terminal."""
+    return "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
+
+
 def _os_error_line(error: OSError, args) -> str:
     """An OSError (a full disk, a name too long, a permission) as one line naming its path, or the
     results directory being written when the error names none."""
@@ -250,7 +256,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args.func(args)
     except _user_errors() as error:
-        print(f"putter: error: {error}", file=sys.stderr)
+        print(f"putter: error: {_one_line(str(error))}", file=sys.stderr)
         return USAGE_ERROR_EXIT
     except KeyboardInterrupt:
         print("putter: interrupted (train and experiment resume when the same command is run again)", file=sys.stderr)
@@ -259,7 +265,7 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except OSError as error:  # writing results: a full disk, a name too long, a file system gone read-only
-        print(f"putter: error: {_os_error_line(error, args)}", file=sys.stderr)
+        print(f"putter: error: {_one_line(_os_error_line(error, args))}", file=sys.stderr)
         return USAGE_ERROR_EXIT
     return 0
 

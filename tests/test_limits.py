@@ -251,6 +251,13 @@ def test_deeply_nested_toml_is_one_line(capsys, tmp_path):
     assert_one_line_error(*putt(capsys, green), "bad.toml", "toml", "nested too deeply")
 
 
+@pytest.mark.parametrize("key", ["a\nb", "a\rb", "a\u2028b", "a\x1eb"])
+def test_an_unknown_key_with_a_line_break_is_one_line(capsys, tmp_path, key):
+    preset = preset_file(tmp_path, f"{json.dumps(key)} = 1\n")
+    code, out, err = run(capsys, *TRAIN_ONE_PUTT, "--preset", preset, "--out", tmp_path / "r")
+    assert_one_line_error(code, out, err, "p.toml", repr(key)[1:-1], "unknown key")
+
+
 def test_a_toml_file_past_the_size_limit_is_refused(capsys, tmp_path):
     preset = preset_file(tmp_path, bundled_preset_text() + "#" * MAX_TOML_BYTES + "\n")
     code, out, err = run(capsys, *TRAIN_ONE_PUTT, "--preset", preset, "--out", tmp_path / "r")
