@@ -1,9 +1,9 @@
 /* The roll on the tangent plane, sample after sample, in C (putter/plane_roll.py drives it).
 
-   The same loop as PuttSimulator._roll with _roll_sample on the plane (putter/sim.py), with the
+   The same loop as putter.roll.Roll.run with Roll.step_sample on the plane (putter/roll.py), with the
    same floating-point operations in the same order, so that its trajectories are bit-identical to
    the Python loop's (tests/test_plane_roll.py). For that it is compiled without FMA contraction
-   (-ffp-contract=off), and both take lengths as sqrt(dx dx + dy dy) (putter.sim._length), as
+   (-ffp-contract=off), and both take lengths as sqrt(dx dx + dy dy) (putter.roll.length), as
    C's hypot and Python's math.hypot round differently in the last bit.
 
    It knows nothing of MuJoCo's structs: it calls mj_step through a function pointer, and reads
@@ -28,7 +28,7 @@ typedef struct {
     const double *grid[3];  /* the uncarved heights and their x and y gradients, rows along y */
     int64_t ncols, last_row, last_col;
     double x0, y0, cell_x, cell_y;
-    const uint8_t *mask;  /* putter.sim.OnGreenMask's grid, or NULL for the green's rectangle */
+    const uint8_t *mask;  /* putter.roll.OnGreenMask's grid, or NULL for the green's rectangle */
     int64_t mask_cols;
     double mask_scale_x, mask_scale_y, size_x, size_y;
     double hole_x, hole_y, zone_m, cup_radius_m, drop_z, floor_m, rest_speed_mps, time_limit_s;
@@ -44,11 +44,11 @@ typedef struct {
     const int32_t *warnings;                      /* MjData.warning.number ... */
     int64_t warning_stride, nwarnings;            /* ... its stride in int32s, its length */
     const double *arm_pos, *arm_quat;             /* the arm bodies' xpos (2 x 3) and xquat (2 x 4) */
-    double *times, *ball, *arm_pos_out, *arm_quat_out;  /* the samples' rows (putter.sim._Samples) */
+    double *times, *ball, *arm_pos_out, *arm_quat_out;  /* the samples' rows (putter.roll.Samples) */
     int64_t capacity;
 } State;
 
-/* putter.sim._length. */
+/* putter.roll.length. */
 static double length(double dx, double dy) { return sqrt(dx * dx + dy * dy); }
 
 /* TangentPlane.surface: (height, dh/dx, dh/dy) bilinearly interpolated, clamped to the grid. */
@@ -93,14 +93,14 @@ static int on_green(const Params *p, double x, double y) {
 }
 
 /* Roll on the plane while the ball cannot reach the cup zone within the next sample: place and
-   step, record the sample at row *n, then the stop checks of PuttSimulator._roll. *still counts
+   step, record the sample at row *n, then the stop checks of Roll.stop_after_sample. *still counts
    the samples at rest so far and *time is the data's time; both are carried across calls.
-   BAD_STATE means that one of _roll's SimulationError checks fails on the state left. */
+   BAD_STATE means that one of stop_after_sample's SimulationError checks fails on the state left. */
 int roll_plane(const Params *p, State *s, int64_t *n, int64_t *still, double *time) {
     for (;;) {
         double x = s->qpos[0], y = s->qpos[1];
         double reach_m = length(s->qvel[0], s->qvel[1]) * (double)p->sample_steps * p->timestep_s;
-        if (!(length(x - p->hole_x, y - p->hole_y) - reach_m >= p->zone_m)) return ZONE;  /* _clear_of_the_cup_zone */
+        if (!(length(x - p->hole_x, y - p->hole_y) - reach_m >= p->zone_m)) return ZONE;  /* Roll._clear_of_the_cup_zone */
         if (*n >= s->capacity) return FULL;
         for (int64_t k = 0; k < p->plane_steps; k++) {
             x = s->qpos[0];

@@ -1,10 +1,11 @@
-"""The roll on the tangent plane in C (putter/_plane_roll.c), for PuttSimulator._roll.
+"""The driver of the roll on the tangent plane in C (putter/_plane_roll.c), for putter.roll.Roll.
 
 Away from the cup, a putt's time is its roll on the tangent plane: one RK4 step per 10 ms sample,
 with the plane placed before it, a trajectory sample and the stop checks after it. In Python that
 loop costs as much again as MuJoCo's step. The C kernel runs the same loop, bit for bit, for as
 many samples as the ball stays clear of the cup zone, and hands back why it stopped; the Python
-loop takes the samples near the cup and the heightfield roll.
+loop (putter.roll) takes the samples near the cup and the heightfield roll, and all of them
+where the kernel was not built.
 
 `pip install -e .` builds the kernel (setup.py, optional: without a C compiler the install goes
 on, `KERNEL` is None, and the simulator rolls in Python: the same results, a putt about a
@@ -20,7 +21,6 @@ import enum
 import glob
 import importlib.util
 import os
-import weakref
 
 import mujoco
 import numpy as np
@@ -93,17 +93,16 @@ KERNEL = _load()
 
 
 class CompiledPlaneRoll:
-    """The kernel bound to one simulator (a `putter.sim.PuttSimulator` with a tangent plane):
-    `run` rolls its ball on the plane from the current state."""
+    """The kernel bound to one roll (a `putter.roll.Roll` whose scene has a tangent plane): `run`
+    rolls its ball on the plane from the current state."""
 
-    def __init__(self, sim, *, sample_steps: int, cup_radius_m: float, drop_depth_m: float):
+    def __init__(self, roll, *, sample_steps: int, cup_radius_m: float, drop_depth_m: float):
         if KERNEL is None:
             raise RuntimeError("putter._plane_roll was not built (pip install -e . needs a C compiler)")
         self._roll, mj_step = KERNEL
-        self._sim = weakref.proxy(sim)  # the simulator holds this
-        s, d, plane, on_green = sim.scene, sim.data, sim.scene.plane, sim._on_green
-        grids, (x0, y0), (cell_x, cell_y), (last_row, last_col) = plane.layout()
-        mask, mask_scale, size = on_green.layout()
+        self._scene, self._data = roll.scene, roll.data
+        grids, (x0, y0), (cell_x, cell_y), (last_row, last_col) = roll.scene.plane.layout()
+        mask, mask_scale, size = roll.on_green.layout()
         self._keep = [np.ascontiguousarray(g, float) for g in grids]  # the kernel reads these
         p = self._params = _Params()
         for k, grid in enumerate(self._keep):
@@ -115,31 +114,36 @@ class CompiledPlaneRoll:
             p.mask, p.mask_cols = _address(self._keep[-1], np.uint8), mask.shape[1]
             p.mask_scale_x, p.mask_scale_y = mask_scale
         p.size_x, p.size_y = size
-        p.hole_x, p.hole_y = sim._hole
-        p.cup_radius_m, p.sample_steps, p.plane_steps = cup_radius_m, sample_steps, sim._plane_steps
+        p.hole_x, p.hole_y = roll.hole_m
+        p.cup_radius_m, p.sample_steps, p.plane_steps = cup_radius_m, sample_steps, roll.plane_steps
         self._drop_depth_m = drop_depth_m
+        d = roll.data
         st = self._state = _State()
-        st.step, st.model, st.data = mj_step, sim.model._address, d._address
-        st.qpos, st.qvel = _address(sim._ball_qpos), _address(sim._ball_qvel)
-        st.mocap_pos, st.mocap_quat = _address(sim._plane_pos), _address(sim._plane_quat)
+        st.step, st.model, st.data = mj_step, roll.scene.model._address, d._address
+        st.qpos, st.qvel = _address(roll.ball_qpos), _address(roll.ball_qvel)
+        st.mocap_pos, st.mocap_quat = _address(roll.plane_pos), _address(roll.plane_quat)
         warnings = d.warning.number
         if warnings.dtype != np.int32:
             raise ValueError(f"MjData.warning.number is {warnings.dtype}; the plane roll reads int32")
         st.warnings = warnings.__array_interface__["data"][0]  # a field of MjData's warning structs: strided
         st.warning_stride, st.nwarnings = warnings.strides[0] // warnings.itemsize, len(warnings)
-        st.arm_pos, st.arm_quat = (_address(view) for view in sim._arm_views)
         self._count, self._still, self._time = _I64(), _I64(), _D()
 
-    def run(self, samples, still: int, rest_samples: int) -> tuple[Stop, int]:
+    def run(self, samples, *, still: int, rest_speed_mps: float, time_limit_s: float,
+            rest_samples: int) -> tuple[Stop, int]:
         """Roll on the plane (the model switched onto it), recording into `samples`
-        (putter.sim._Samples), with `still` of the `rest_samples` that stop the roll at rest so
+        (putter.roll.Samples), with `still` of the `rest_samples` that stop the roll at rest so
         far. Returns why it stopped and the samples at rest then."""
-        sim, p, st = self._sim, self._params, self._state
-        s = sim.scene  # read on every call, as the Python loop does
+        p, st, s, d = self._params, self._state, self._scene, self._data
+        # the scene's settings are read on every call, as the Python loop does
         p.zone_m, p.floor_m, p.drop_z = s.cup_zone_radius_m, s.floor_height_m, s.rim_height_m - self._drop_depth_m
         p.timestep_s, p.plane_timestep_s = s.timestep_s, s.plane_timestep_s
-        p.rest_speed_mps, p.time_limit_s, p.rest_samples = sim.rest_speed_mps, sim.time_limit_s, rest_samples
-        self._still.value, self._time.value = still, sim.data.time
+        p.rest_speed_mps, p.time_limit_s, p.rest_samples = rest_speed_mps, time_limit_s, rest_samples
+        ball_qpos, arm_xpos, arm_xquat = samples.sources
+        if _address(ball_qpos) != st.qpos:
+            raise ValueError("the samples copy another ball's qpos than the one this kernel rolls")
+        st.arm_pos, st.arm_quat = _address(arm_xpos), _address(arm_xquat)
+        self._still.value, self._time.value = still, d.time
         while True:
             st.times, st.ball, st.arm_pos_out, st.arm_quat_out = (_address(a) for a in samples.buffers())
             st.capacity, self._count.value = samples.capacity, samples.count
@@ -149,8 +153,8 @@ class CompiledPlaneRoll:
             samples.steps["plane"] += (samples.count - before) * p.plane_steps
             if stop is Stop.WARNED:
                 return stop, self._still.value  # MuJoCo may have reset the data, and its time
-            if self._time.value != sim.data.time:
-                raise RuntimeError(f"the plane roll's time {self._time.value!r} s is not MuJoCo's {sim.data.time!r} s")
+            if self._time.value != d.time:
+                raise RuntimeError(f"the plane roll's time {self._time.value!r} s is not MuJoCo's {d.time!r} s")
             if stop is not Stop.FULL:
                 return stop, self._still.value
             samples.grow()

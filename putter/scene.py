@@ -24,6 +24,7 @@ SWING_PIVOT_HEIGHT_M = 0.8
 BACKSWING_RAD = 0.15
 HFIELD_BASE_M = 0.1
 ROLL_CONTACTS = ("hfield", "tangent_plane")
+PHASES = ("stroke", "strike", "roll", "plane")  # Scene.enter; PuttResult.step_counts counts mj_step calls per phase
 
 
 @dataclasses.dataclass(frozen=True)
@@ -154,6 +155,21 @@ class Scene:
         model.geom_contype[self.plane_geom] = model.geom_conaffinity[self.plane_geom] = int(on)
         for geom in self.surface_geoms:
             model.geom_contype[geom] = model.geom_conaffinity[geom] = int(not on)
+
+    def enter(self, model: mujoco.MjModel, phase: str) -> None:
+        """Set `model`'s integrator, timestep and ball contact for one of a putt's PHASES: "stroke"
+        (the template's integrator and timestep), "strike" (the same integrator at the strike
+        timestep), "roll" (the roll integrator), all three on the heightfields, or "plane" (the
+        plane's integrator and timestep, the ball on the tangent plane)."""
+        integrator, timestep_s = {
+            "stroke": (self.stroke_integrator, self.timestep_s),
+            "strike": (self.stroke_integrator, self.strike_timestep_s),
+            "roll": (self.roll_integrator, self.timestep_s),
+            "plane": (self.plane_integrator, self.plane_timestep_s),
+        }[phase]
+        model.opt.integrator, model.opt.timestep = integrator, timestep_s
+        if self.plane is not None:
+            self.use_plane(model, phase == "plane")
 
     def ball_rest_height(self, xy) -> float:
         return float(self.green.height_at(np.asarray(xy, float))) + BALL_RADIUS_M

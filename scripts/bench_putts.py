@@ -90,17 +90,11 @@ def time_raw(sim: PuttSimulator, steps: list[dict]) -> float:
     model, data, scene = sim.model, sim.data, sim.scene
     start = time.perf_counter()
     for counts in steps:
-        sim._reset(1.0, 90.0)  # same start state as a putt, then bare stepping
-        mujoco.mj_step(model, data, counts["stroke"])
-        model.opt.timestep = scene.strike_timestep_s
-        mujoco.mj_step(model, data, counts["strike"])
-        if counts["plane"]:
-            scene.use_plane(model, True)
-            model.opt.timestep, model.opt.integrator = scene.plane_timestep_s, scene.plane_integrator
-            mujoco.mj_step(model, data, counts["plane"])
-            scene.use_plane(model, False)
-        model.opt.timestep, model.opt.integrator = scene.timestep_s, scene.roll_integrator
-        mujoco.mj_step(model, data, counts["roll"])
+        sim.reset(1.0, 90.0)  # same start state as a putt, then bare stepping
+        for phase in ("stroke", "strike", "plane", "roll"):  # the putt's order (the plane before the cup)
+            if counts[phase]:
+                scene.enter(model, phase)
+                mujoco.mj_step(model, data, counts[phase])
     return time.perf_counter() - start
 
 

@@ -157,7 +157,7 @@ def straight_roll_drift_m(sim, bearing, *, start_m=None, distance_m=3.0) -> tupl
 def contact_chatter(sim, bearing, distance_m=3.0) -> tuple[float, float, float]:
     """(share of 10 ms trajectory samples with no ball contact, rms vertical speed m/s, highest rise of
     the ball's bottom above the ground m) while a straight roll as `straight_roll_drift_m` slows from its
-    release to 0.05 m/s, stepped as `putt` steps it (PuttSimulator._roll_sample)."""
+    release to 0.05 m/s, stepped as `putt` steps it (Roll.step_sample)."""
     speed = math.sqrt(2 * 5.49 / sim.green.stimp_ft * distance_m)
     limit = sim.time_limit_s
     sim.time_limit_s = 0.0  # the release then returns after its first 10 steps, and we step on
@@ -168,7 +168,7 @@ def contact_chatter(sim, bearing, distance_m=3.0) -> tuple[float, float, float]:
     d, s = sim.data, sim.scene
     free, vz, rise, steps, counts = 0, [], 0.0, 0, {"roll": 0, "plane": 0}
     while np.linalg.norm(d.qvel[s.ball_qvel][:3]) > 0.05:
-        sim._roll_sample(counts)
+        sim.roll.step_sample(counts)
         steps += 1
         free += not any(s.ball_geom in (int(a), int(b)) for a, b in d.contact.geom[: d.ncon])
         vz.append(float(d.qvel[s.ball_qvel][2]))
@@ -421,13 +421,10 @@ def strike(sim: PuttSimulator, swing_radps: float, direction_deg: float = 90.0,
     the slip left at the end of the window, whether the head touches the ball again, the ball's peak
     speed, and the arm's largest yaw rate.
 
-    Uses PuttSimulator's private `_reset` / `_swing` (the stroke is not otherwise observable mid-putt)."""
-    from putter.sim import _Samples
-
+    The stroke is the simulator's own (`PuttSimulator.stroke`), which leaves the data at separation."""
     m, d, s = sim.model, sim.data, sim.scene
     sim.check_command(swing_radps, direction_deg)
-    sim._reset(swing_radps, direction_deg)
-    sim._swing(_Samples(sim))
+    sim.stroke(swing_radps, direction_deg)
     radius = m.geom_size[s.ball_geom][0]
     yaw_dof = int(m.joint("yaw").dofadr[0])
 
@@ -443,15 +440,15 @@ def strike(sim: PuttSimulator, swing_radps: float, direction_deg: float = 90.0,
     forward = unit(direction_deg)
     spin = float(np.cross([0.0, 0.0, 1.0], [*forward, 0.0]) @ omega) * radius / max(launch, 1e-12)
     t_sep = d.time
-    m.opt.integrator = s.roll_integrator  # as PuttSimulator._roll, a 10 ms sample at a time
+    sim.roll.start()  # as the putt's roll, a 10 ms sample at a time
     skid_s = rolling_mps = None
     peak, rehit_steps, first_rehit_s, yaw_rate, counts = launch, 0, None, 0.0, {"roll": 0, "plane": 0}
     while d.time - t_sep < window_s:
-        sim._roll_sample(counts)
+        sim.roll.step_sample(counts)
         _, speed, slip = state()  # MuJoCo's soft contact leaves a few mm/s of slip even in a steady roll
         if skid_s is None and slip <= max(SLIP_ROLLING_MPS, SLIP_ROLLING_SHARE * speed):
             skid_s, rolling_mps = d.time - t_sep, speed
-        if sim._head_touches_ball():
+        if sim.head_touches_ball():
             rehit_steps += 1
             first_rehit_s = d.time - t_sep if first_rehit_s is None else first_rehit_s
         peak = max(peak, speed)
@@ -540,7 +537,7 @@ def settle(sim: PuttSimulator, position_m, seconds: float) -> dict:
     before = d.qpos[s.ball_qpos][:2].copy()
     speeds, counts = [], {"roll": 0, "plane": 0}
     for _ in range(int(round(seconds / (10 * s.timestep_s)))):
-        sim._roll_sample(counts)  # as the putt's roll steps it
+        sim.roll.step_sample(counts)  # as the putt's roll steps it
         speeds.append(float(np.linalg.norm(d.qvel[s.ball_qvel][:3])))
     after = d.qpos[s.ball_qpos][:2].copy()
     moved = result.final_position_m[:2] - np.asarray(position_m, float)

@@ -50,14 +50,17 @@ class _RollSettings(PuttSimulator):
     def __init__(self, green, *, integrator="RK4", roll_timestep_s=0.001, crossed=True, time_constant_s=None):
         super().__init__(green, settings=SceneSettings(roll_integrator=integrator, crossed_hfield=crossed,
                                                        roll_contact="hfield"), result_cache_size=0)
-        self.roll_timestep_s = roll_timestep_s
+        enter = self.scene.enter
+
+        def enter_with_the_roll_timestep(model, phase):
+            enter(model, phase)
+            if phase == "roll":
+                model.opt.timestep = roll_timestep_s
+
+        self.scene.enter = enter_with_the_roll_timestep  # this scene's "roll" phase only
         if time_constant_s is not None:
             surfaces = np.flatnonzero(self.model.geom_type == mujoco.mjtGeom.mjGEOM_HFIELD)
             self.model.geom_solref[[self.scene.ball_geom, *surfaces], 0] = time_constant_s
-
-    def _roll(self, samples, *args, **kwargs):
-        self.model.opt.timestep = self.roll_timestep_s
-        return super()._roll(samples, *args, **kwargs)
 
 
 def play(sim) -> tuple[np.ndarray, list[dict], float]:

@@ -10,7 +10,7 @@ from conftest import flat_green
 from putter import plane_roll
 from putter.experiments import random_green_for
 from putter.greens import load_green, resolve_green
-from putter.sim import PuttSimulator, SimulationError, StopReason, _Samples, bearing_deg
+from putter.sim import PuttSimulator, SimulationError, StopReason, bearing_deg
 
 needs_kernel = pytest.mark.skipif(plane_roll.KERNEL is None, reason="putter._plane_roll was not built")
 
@@ -42,7 +42,7 @@ def test_compiled_roll_is_bit_identical_to_the_python_loop(green_name, swings):
     green = random_green_for(41) if green_name == "random_41" else load_green(resolve_green(green_name))
     compiled = PuttSimulator(green, result_cache_size=0)
     python = PuttSimulator(green, result_cache_size=0, compiled_roll=False)
-    assert compiled._compiled_roll is not None and python._compiled_roll is None
+    assert compiled.roll.compiled and not python.roll.compiled
     reasons = set()
     for swing in swings:
         for offset_deg in (-3.0, 0.0, 3.0):
@@ -69,12 +69,8 @@ def test_full_sample_arrays_grow_and_lose_nothing(short_flat_sim, compiled):
     them full; they grow and the roll goes on."""
     command = (1.6, 92.0)
     expected = short_flat_sim.putt(*command)
-    sim = PuttSimulator(short_flat_sim.green, compiled_roll=compiled)
-    sim._reset(*command)
-    samples = _Samples(sim, capacity=8)
-    sim._swing(samples)
-    result = sim._roll(samples, *command)
-    assert samples.capacity >= len(result.times_s) > 8 * 16
+    result = PuttSimulator(short_flat_sim.green, compiled_roll=compiled, sample_capacity=8).putt(*command)
+    assert len(result.times_s) > 8 * 16
     _assert_same(result, expected)
 
 
@@ -82,7 +78,7 @@ def test_full_sample_arrays_grow_and_lose_nothing(short_flat_sim, compiled):
 def test_a_warning_in_the_kernel_raises_the_simulation_error(monkeypatch):
     stops = []
     run = plane_roll.CompiledPlaneRoll.run
-    monkeypatch.setattr(plane_roll.CompiledPlaneRoll, "run", lambda self, *args: stops.append(run(self, *args)) or stops[-1])
+    monkeypatch.setattr(plane_roll.CompiledPlaneRoll, "run", lambda self, *args, **kwargs: stops.append(run(self, *args, **kwargs)) or stops[-1])
     sim = PuttSimulator(flat_green())
     sim.model.opt.gravity[:] = [0.0, 0.0, -1e12]  # the ball's acceleration overflows on the plane
     with pytest.raises(SimulationError, match="diverged"):
