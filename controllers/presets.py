@@ -24,14 +24,15 @@ import tomllib
 from importlib.resources import files
 from pathlib import Path
 
+from controllers.anfis import MODES as ANFIS_MODES
+from controllers.conventions import STATE_NAMES
+
 PRESETS_DIR = Path(str(files("controllers") / "presets"))  # package data, beside this module once installed
 MAX_WORDS = 25  # bells per ANFIS input at most (the rules, and RLS's covariance, grow as its power)
 PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")
-ANFIS_MODES = ("hybrid", "gd", "lse_then_gd", "lse")
 CORRECTIONS = ("proportional", "secant", "bracketed")
 MISS_SOURCES = ("rest", "path")
-CONTEXT_STATES = ("distance", "grass", "inclination", "direction", "hill_location")  # s1..s5
 
 
 class PresetError(ValueError):
@@ -82,7 +83,7 @@ class ANFISConfig:
     # Reset RLS's covariance to s0 I before every update: each step then moves the output at the
     # current decision onto its target (no averaging over past targets, and no wind-up).
     covariance_reset: bool = False
-    # Observed states fed to the ANFIS beside the decision (names from CONTEXT_STATES), each scaled
+    # Observed states fed to the ANFIS beside the decision (names from STATE_NAMES), each scaled
     # from its range to [0, 1] and split by `context_words` bells, so that one command map can hold
     # different greens (the thesis's ANFIS reads the decision alone).
     context: tuple[str, ...] = ()
@@ -231,8 +232,8 @@ def load_preset(name_or_path: str | Path) -> Preset:
         return build
 
     def names(value, field):
-        if not isinstance(value, list) or not all(v in CONTEXT_STATES for v in value) or len(set(value)) < len(value):
-            raise PresetError(f"{where}: {field}: expected distinct state names from {', '.join(CONTEXT_STATES)}, "
+        if not isinstance(value, list) or not all(v in STATE_NAMES for v in value) or len(set(value)) < len(value):
+            raise PresetError(f"{where}: {field}: expected distinct state names from {', '.join(STATE_NAMES)}, "
                               f"got {value!r}")
         return tuple(value)
 

@@ -3,8 +3,11 @@
 Two decomposed parts, each an FQL over 45 rules whose global action (the *decision*) goes
 into an ANFIS whose output is the motor command:
 
-* strength: FQL over (s1 distance, s2 grass, s3 inclination) -> ANFIS -> swing velocity (rad/s);
-* direction: FQL over (s4 direction, s5 hill location, s3 inclination) -> ANFIS -> yaw (deg).
+* strength: FQL over (s1 distance, s2 grass, s3 hill height) -> ANFIS -> swing velocity (rad/s);
+* direction: FQL over (s4 direction, s5 hill location, s3 hill height) -> ANFIS -> yaw (deg).
+
+(The thesis calls s3 the hill's "inclination" and measures it as its height; the code calls it
+hill_height.)
 
 Decision units (our reading; the thesis gives none): with "relative" singletons a rule's local
 actions sit around its own word centre, so the strength decision is an intended roll distance
@@ -38,24 +41,23 @@ from controllers import persistence
 from controllers.anfis import ANFIS
 from controllers.fql import FuzzyQLearner
 from controllers.fuzzy import RuleBase
-from controllers.presets import CONTEXT_STATES, PartConfig, Preset
+from controllers.conventions import CORRIDOR_HALF_WIDTH_M, FAST_STIMP_FT, HILL_HEIGHT_UNIT_M, SLOW_STIMP_FT, STATE_NAMES
+from controllers.presets import PartConfig, Preset
 from controllers.roll_planner import PuttPath, RollPlanner
 
 DISTANCE_DM = ("distance", [3.0, 23.3, 44.6, 65.3, 86.0], ["VeryShort", "Short", "Normal", "Long", "VeryLong"])
 GRASS = ("grass", [0.0, 0.5, 1.0], ["Fast", "Normal", "Slow"])
-INCLINATION = ("inclination", [0.0, 0.5, 1.0], ["Flat", "LittleHigh", "High"])
+HILL_HEIGHT = ("hill_height", [0.0, 0.5, 1.0], ["Flat", "LittleHigh", "High"])
 DIRECTION_DEG = ("direction", [0.0, 45.0, 90.0, 135.0, 180.0], ["MostRight", "Right", "Middle", "Left", "MostLeft"])
 HILL_LOCATION = ("hill_location", [-1.0, 0.0, 1.0], ["Left", "Middle", "Right"])
 
 # Which observed states (indices into s1..s5) each part's rules read, in rule-base order.
 PART_STATES = {"strength": (0, 1, 2), "direction": (3, 4, 2)}
-STATE_INDEX = {name: i for i, name in enumerate(CONTEXT_STATES)}  # an ANFIS context name -> index into s1..s5
-PART_VARIABLES = {"strength": (DISTANCE_DM, GRASS, INCLINATION), "direction": (DIRECTION_DEG, HILL_LOCATION, INCLINATION)}
+STATE_INDEX = {name: i for i, name in enumerate(STATE_NAMES)}  # an ANFIS context name -> index into s1..s5
+PART_VARIABLES = {"strength": (DISTANCE_DM, GRASS, HILL_HEIGHT), "direction": (DIRECTION_DEG, HILL_LOCATION, HILL_HEIGHT)}
 MIN_ROLL_FRACTION = 0.05
 TURNED_BACK_M = 0.05  # a ball whose furthest reach is this far beyond where it ended had turned back
 STATE_VERSION = 1
-GRASS_STIMP_FT = (13.0, 7.0)  # s2 = 0 and 1 (putter.observations' FAST_ and SLOW_STIMP_FT)
-CORRIDOR_HALF_WIDTH_M = 1.0  # s5 = +1 (putter.observations.observe's corridor_half_width_m)
 FULL_TURN_DEG = 360.0
 
 
@@ -307,8 +309,8 @@ class PuttingAgent:
             first = self.planner.first_putt(
                 states.tolist(), decisions["strength"].command, decisions["direction"].command, start_xy=(0.0, 0.0),
                 hole_xy=(distance_dm / 10.0 * np.cos(bearing), distance_dm / 10.0 * np.sin(bearing)),
-                stimp_ft=GRASS_STIMP_FT[0] + grass * (GRASS_STIMP_FT[1] - GRASS_STIMP_FT[0]),
-                hill_height_m=hill_height, hill_right_m=hill_location * CORRIDOR_HALF_WIDTH_M)
+                stimp_ft=FAST_STIMP_FT + grass * (SLOW_STIMP_FT - FAST_STIMP_FT),
+                hill_height_m=hill_height * HILL_HEIGHT_UNIT_M, hill_right_m=hill_location * CORRIDOR_HALF_WIDTH_M)
             for name, command in zip(("strength", "direction"), first or ()):
                 part = self.parts[name]
                 part.last_decision = dataclasses.replace(part.last_decision, command=float(command))

@@ -22,19 +22,12 @@ import math
 
 import numpy as np
 
-STIMP_RELEASE_MPS = 1.83  # the stimpmeter's release speed
-FOOT_M = 0.3048
 DIFFERENCE_SAMPLES = 3  # accelerations by central differences over this many path samples either way
 MOVED_M = 1e-3  # the ball has left the start once it is this far from it
 SLIP_FRACTION = 0.05  # the ball rolls once its contact point slips slower than this share of its speed
 SETTLE_S = 0.1  # the slip dies out over about this long after the skid's hard braking ends: not fitted
 MIN_FIT_SPEED_MPS = 0.05  # slower samples are left out of the fit (rolling resistance is ill-defined at rest)
 HOLE_CLEARANCE_M = 0.15  # samples this close to the hole are left out (the cup's edge is not the green)
-
-
-def stimp_decel_mps2(stimp_ft: float) -> float:
-    """Rolling resistance's deceleration that stops a 1.83 m/s ball after `stimp_ft` feet."""
-    return STIMP_RELEASE_MPS**2 / (2.0 * stimp_ft * FOOT_M)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -277,15 +270,6 @@ class LaunchMap:
 
     def load_state(self, state: list) -> None:
         self.launches = [Launch(*row) for row in state]
-
-
-def bearing_deg(vectors) -> np.ndarray:
-    vectors = np.asarray(vectors, float)
-    return np.degrees(np.arctan2(vectors[..., 1], vectors[..., 0]))
-
-
-def wrap_deg(angle_deg):
-    return (np.asarray(angle_deg) + 180.0) % 360.0 - 180.0
 
 
 def hole_approach(nearest_xy, velocity_xy, *, start_xy, hole_xy, decel_mps2: float, aim_past_hole_m: float):

@@ -31,8 +31,9 @@ import math
 
 import numpy as np
 
-from controllers.roll_model import HillPrior, Launch, LaunchMap, SlopeField, bearing_deg, hole_approach, \
-    modelled_approach, path_kinematics, path_pass, stimp_decel_mps2, wrap_deg
+from controllers.conventions import bearing_deg, stimp_decel_mps2, wrap_deg
+from controllers.roll_model import HillPrior, Launch, LaunchMap, SlopeField, hole_approach, modelled_approach, \
+    path_kinematics, path_pass
 
 STRENGTH_WINDOW_M = (-0.3, 0.6)  # the strength reading within this of the goal is fine (the ball drops up to ~1 m/s)
 TOLERANCES_M = (0.05, 0.03)  # of the strength beyond that window, and of the side

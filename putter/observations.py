@@ -1,4 +1,5 @@
 """The five observed states s1..s5 of the thesis (THESIS.md §1), measured from the heightfield.
+Their names and scales are shared with the agent (controllers.conventions).
 
 Every state is computed from the green's heights, start, hole and stimp, so it
 works for any swapped green; nothing is read from a generator's hill parameters.
@@ -22,9 +23,11 @@ import math
 
 import numpy as np
 
-STATE_NAMES = ("distance_dm", "grass", "hill_height", "direction_deg", "hill_location")
-FAST_STIMP_FT, SLOW_STIMP_FT = 13.0, 7.0
-HILL_HEIGHT_UNIT_M = 1.0
+from controllers.conventions import (CORRIDOR_HALF_WIDTH_M, FAST_STIMP_FT, HILL_HEIGHT_UNIT_M, SLOW_STIMP_FT,
+                                    STATE_NAMES)
+
+__all__ = ["STATE_NAMES", "FLAT_RISE_M", "observe", "state_bounds"]
+
 FLAT_RISE_M = 1e-3  # a corridor whose rise stays below this has no hill (s5 = 0)
 
 
@@ -34,7 +37,7 @@ def state_bounds(size_m) -> tuple[np.ndarray, np.ndarray]:
             np.array([10.0 * math.hypot(*size_m), 1.0, 1.0, 180.0, 1.0]))
 
 
-def observe(green, *, corridor_half_width_m: float = 1.0) -> np.ndarray:
+def observe(green, *, corridor_half_width_m: float = CORRIDOR_HALF_WIDTH_M) -> np.ndarray:
     """s1..s5 of `green` (a putter.greens.Green), as a float64 array of shape (5,)."""
     start, hole = np.asarray(green.start_m, float), np.asarray(green.hole_m, float)
     line = hole - start

@@ -18,7 +18,7 @@ from scipy.ndimage import map_coordinates
 
 from putter.assets import SCENE_XML, STIMP_CALIBRATION
 from putter.contact_plane import TangentPlane
-from putter.rules import BALL_RADIUS_M, CUP_DEPTH_M, CUP_RADIUS_M
+from putter.rules import BALL_RADIUS_M, CUP_DEPTH_M
 
 SWING_PIVOT_HEIGHT_M = 0.8
 BACKSWING_RAD = 0.15

@@ -14,6 +14,7 @@ import math
 import mujoco
 import numpy as np
 
+from controllers.conventions import bearing_deg, wrap_deg
 from putter.greens import GreenError
 from putter.roll import SAMPLE_STEPS, OnGreenMask, Roll, Samples, SimulationError, StopReason, check_health
 from putter.rules import BALL_DIAMETER_M, BALL_RADIUS_M
@@ -70,15 +71,6 @@ class PuttResult:
             "direction_deg": self.direction_deg,
             "sim_time_s": round(self.sim_time_s, 4),
         }
-
-
-def bearing_deg(vector_xy) -> float:
-    """Bearing of a green-plane vector: 0 deg = +x (most right), 90 deg = +y (straight up the green)."""
-    return math.degrees(math.atan2(vector_xy[1], vector_xy[0]))
-
-
-def wrap_deg(angle_deg: float) -> float:
-    return (angle_deg + 180.0) % 360.0 - 180.0
 
 
 def miss_of(start_xy, hole_xy, final_xy) -> tuple[float, float]:

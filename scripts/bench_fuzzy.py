@@ -2,7 +2,7 @@
 
     .venv/bin/python scripts/bench_fuzzy.py [--calls 20000] [--seed 0]
 
-FQL: one act + update over the 45-rule strength base (distance 5 x grass 3 x inclination 3
+FQL: one act + update over the putting agent's 45-rule strength base (distance 5 x grass 3 x hill height 3
 words), with 2 and with 30 singletons per rule. ANFIS: one partial_fit (hybrid mode) of a
 1-input model with 3 and with 5 bell MFs, as the putting agent uses it.
 """
@@ -15,12 +15,9 @@ import numpy as np
 from controllers.anfis import ANFIS
 from controllers.fql import FuzzyQLearner
 from controllers.fuzzy import RuleBase
+from controllers.putting_agent import PART_VARIABLES
 
-STRENGTH_VARIABLES = [
-    ("distance", [3, 23.3, 44.6, 65.3, 86], ["VeryShort", "Short", "Normal", "Long", "VeryLong"]),
-    ("grass", [0, 0.5, 1], ["Fast", "Normal", "Slow"]),
-    ("inclination", [0, 0.5, 1], ["Flat", "LittleHigh", "High"]),
-]
+STRENGTH_VARIABLES = PART_VARIABLES["strength"]
 
 
 def median_us(call, inputs):

@@ -8,9 +8,9 @@ Each section prints markdown tables of measured numbers and a PASS/FAIL line per
 bound; the exit status is 1 if any bound failed. The `offcentre` section also
 draws docs/figures/physics_capture.png (skip with --no-figure).
 
-The measurement helpers mirror tests/test_physics.py (`arrive_at_cup`,
-`capture_speed_mps`, `straight_roll_drift_m`): same release points and speeds,
-so the numbers here and the test bounds describe the same experiments.
+The greens and releases are putter.probes', which tests/test_physics.py bounds:
+same release points and speeds, so the numbers here and the test bounds describe
+the same experiments.
 
 Conventions: bearings in degrees, 0 = +x, 90 = +y (straight up the green);
 an offset b > 0 puts the ball's line to the right of the cup centre; a
@@ -28,37 +28,23 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from putter.greens import Green, load_green, resolve_green
+from controllers.conventions import bearing_deg, stimp_decel_mps2, wrap_deg
+from putter.greens import load_green, resolve_green
+from putter.probes import (ARRIVAL_LEAD_M, arrive_at_cup, capture_speed_mps, flat_green, sloped_green, straight_roll_drift_m,
+                           straight_roll_speed_mps, unit)
 from putter.rules import BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
 from putter.scene import SWING_PIVOT_HEIGHT_M, SceneSettings, rolling_friction_for_stimp
-from putter.sim import PuttSimulator, StopReason, bearing_deg, wrap_deg
+from putter.sim import PuttSimulator, StopReason
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURE = ROOT / "docs" / "figures" / "physics_capture.png"
 GRAVITY = 9.81
 STIMP_RELEASE_M = (2.5, 0.5)
-ARRIVAL_LEAD_M = 0.08  # the ball is released this far before the cup centre (tests/test_physics.py)
 LIP_DEFLECTION_DEG = 1.0  # a ball that crossed the cup and turned more than this lipped out
 REAL_CAPTURE_MPS = 1.63
 
 
-# ---- greens and simulators ---------------------------------------------------
-
-def flat_green(*, size_m=(5.0, 7.0), start_m=(2.5, 1.0), hole_m=(2.5, 2.0), stimp_ft=10.0, name="flat"):
-    """A flat green on a 2 cm grid, as tests/conftest.py's `flat_green`."""
-    n_cols, n_rows = (int(round(extent / 0.02)) + 1 for extent in size_m)
-    return Green(name=name, heights_m=np.zeros((n_rows, n_cols)), size_m=size_m, start_m=start_m,
-                 hole_m=hole_m, stimp_ft=stimp_ft)
-
-
-def sloped_green(slope: float, *, size_m=(3.0, 3.0), stimp_ft=10.0) -> Green:
-    """A plane rising `slope` (rise/run) along +y: downhill is -y."""
-    n_cols, n_rows = (int(round(extent / 0.02)) + 1 for extent in size_m)
-    y = np.linspace(0.0, size_m[1], n_rows)
-    heights = np.repeat((slope * y)[:, None], n_cols, axis=1)
-    return Green(name=f"slope_{slope:g}", heights_m=heights, size_m=size_m, start_m=(1.5, 0.5),
-                 hole_m=(1.5, 2.6), stimp_ft=stimp_ft)
-
+# ---- simulators -----------------------------------------------------------------
 
 _SIMS: dict = {}
 
@@ -67,11 +53,11 @@ def sim_for(key: str) -> PuttSimulator:
     """The simulators the sections share, built once."""
     if key not in _SIMS:
         _SIMS[key] = {
-            "short": lambda: PuttSimulator(flat_green()),  # 1 m putt up a 5 x 7 m flat green (conftest)
+            "short": lambda: PuttSimulator(flat_green()),  # 1 m putt up a 5 x 7 m flat green
             "wide": lambda: PuttSimulator(flat_green(size_m=(8.0, 8.0), start_m=(4.0, 4.0), hole_m=(7.5, 7.5))),
             "wide_plain": lambda: PuttSimulator(
                 flat_green(size_m=(8.0, 8.0), start_m=(4.0, 4.0), hole_m=(7.5, 7.5)),
-                settings=SceneSettings(roll_contact="hfield")),  # the roll on the heightfield, as sessions 1-6
+                settings=SceneSettings(roll_contact="hfield")),  # the whole roll on the heightfield
             # a 20 m strip, so that fast balls that cross the cup can roll out on the green
             "long": lambda: PuttSimulator(flat_green(size_m=(1.0, 20.0), start_m=(0.5, 1.0), hole_m=(0.5, 2.0))),
             # the same strip with the cup far away: putts roll out undisturbed
@@ -80,36 +66,7 @@ def sim_for(key: str) -> PuttSimulator:
     return _SIMS[key]
 
 
-def unit(bearing: float) -> np.ndarray:
-    return np.array([math.cos(math.radians(bearing)), math.sin(math.radians(bearing))])
-
-
-def deceleration_mps2(stimp_ft: float) -> float:
-    """The stimpmeter's implied rolling deceleration: 1.83^2 / (2 * stimp)."""
-    return STIMP_LAUNCH_SPEED_MPS**2 / (2.0 * stimp_ft * FOOT_M)
-
-
 # ---- the cup -------------------------------------------------------------------
-
-def arrive_at_cup(sim: PuttSimulator, speed_mps: float, offset_m: float, bearing: float = 90.0):
-    """Release the ball ARRIVAL_LEAD_M before the cup centre, `offset_m` to the right of it,
-    rolling along `bearing` (90 = straight up the green, as tests/test_physics.py)."""
-    d = unit(bearing)
-    right = np.array([d[1], -d[0]])
-    hole = np.asarray(sim.green.hole_m, float)
-    return sim.release(hole - ARRIVAL_LEAD_M * d + offset_m * right, speed_mps * d)
-
-
-def capture_speed_mps(sim, offset_m, bearing=90.0, low=0.3, high=3.0, iterations=13):
-    """The fastest entry speed that still drops, by bisection (assumes one speed window);
-    0.0 if even `low` does not drop."""
-    if not arrive_at_cup(sim, low, offset_m, bearing).holed:
-        return 0.0
-    for _ in range(iterations):
-        mid = 0.5 * (low + high)
-        low, high = (mid, high) if arrive_at_cup(sim, mid, offset_m, bearing).holed else (low, mid)
-    return low
-
 
 def cup_outcome(sim, result, bearing=90.0) -> tuple[str, float, float]:
     """(outcome, deflection_deg, hop_mm) of a ball rolled at the cup.
@@ -143,22 +100,11 @@ def cell(outcome: str, deflection: float) -> str:
 
 # ---- straight rolls -------------------------------------------------------------
 
-def straight_roll_drift_m(sim, bearing, *, start_m=None, distance_m=3.0) -> tuple[float, float]:
-    """(sideways drift, roll distance) of a roll released along `bearing` at the speed that rolls
-    `distance_m` at the nominal stimp deceleration 5.49 / stimp; drift > 0 = to the left."""
-    speed = math.sqrt(2 * 5.49 / sim.green.stimp_ft * distance_m)
-    d = unit(bearing)
-    start = np.asarray(sim.green.start_m if start_m is None else start_m, float)
-    result = sim.release(start, speed * d)
-    offset = result.final_position_m[:2] - start
-    return float(d[0] * offset[1] - d[1] * offset[0]), float(offset @ d)
-
-
 def contact_chatter(sim, bearing, distance_m=3.0) -> tuple[float, float, float]:
     """(share of 10 ms trajectory samples with no ball contact, rms vertical speed m/s, highest rise of
     the ball's bottom above the ground m) while a straight roll as `straight_roll_drift_m` slows from its
     release to 0.05 m/s, stepped as `putt` steps it (Roll.step_sample)."""
-    speed = math.sqrt(2 * 5.49 / sim.green.stimp_ft * distance_m)
+    speed = straight_roll_speed_mps(sim.green.stimp_ft, distance_m)
     limit = sim.time_limit_s
     sim.time_limit_s = 0.0  # the release then returns after its first 10 steps, and we step on
     try:
@@ -206,7 +152,7 @@ def section_stimp(bounds: Bounds, args) -> None:
         errors.append(abs(error) if result.stop_reason is StopReason.AT_REST else math.inf)
         theory = 7 * BALL_RADIUS_M * STIMP_LAUNCH_SPEED_MPS**2 / (10 * GRAVITY * stimp * FOOT_M)
         rows.append((f"{stimp:g}", f"{rolled_ft:.3f}", f"{error:+.2f} %", f"{sim.scene.rolling_friction:.5f}",
-                     f"{theory:.5f}", f"{deceleration_mps2(stimp):.3f}", result.stop_reason.value,
+                     f"{theory:.5f}", f"{stimp_decel_mps2(stimp):.3f}", result.stop_reason.value,
                      f"{result.sim_time_s:.2f}"))
         assert sim.scene.rolling_friction == rolling_friction_for_stimp(stimp)
     table(("stimp (ft)", "rolled (ft)", "error", "rolling friction used", "theory 7rv²/(10gd)",
@@ -330,7 +276,7 @@ def draw_capture_figure(caps: dict, v_c: float) -> None:
 
 def section_fast(bounds: Bounds, args) -> None:
     sim = sim_for("long")
-    a = deceleration_mps2(sim.green.stimp_ft)
+    a = stimp_decel_mps2(sim.green.stimp_ft)
     hole_y = sim.green.hole_m[1]
     print("Fast balls at the cup, on a 1 x 20 m flat strip (stimp 10) so that they can roll out. "
           f"'Free roll' is where the ball would stop with no cup, at the stimp deceleration {a:.3f} m/s².\n")

@@ -29,9 +29,10 @@ import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from measure_physics import DRIFT_STARTS_CELLS, flat_green, straight_roll_drift_m  # noqa: E402
+from measure_physics import DRIFT_STARTS_CELLS  # noqa: E402
 
 from putter.experiments import random_green_for  # noqa: E402
+from putter.probes import flat_green, straight_roll_drift_m  # noqa: E402
 from putter.scene import SceneSettings  # noqa: E402
 from putter.sim import PuttSimulator  # noqa: E402
 

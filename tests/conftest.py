@@ -4,18 +4,13 @@ import os
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
-from putter.greens import Green, load_green, resolve_green
+from putter.greens import load_green, resolve_green
+from putter.probes import flat_green
 from putter.sim import PuttSimulator
 
-
-def flat_green(*, size_m=(5.0, 7.0), start_m=(2.5, 1.0), hole_m=(2.5, 2.0), stimp_ft=10.0, name="test_flat"):
-    """A flat green with a 2 cm grid (the scene resamples to its own 1 cm cell)."""
-    n_cols, n_rows = (int(round(extent / 0.02)) + 1 for extent in size_m)
-    return Green(name=name, heights_m=np.zeros((n_rows, n_cols)), size_m=size_m, start_m=start_m,
-                 hole_m=hole_m, stimp_ft=stimp_ft)
+__all__ = ["flat_green"]  # the tests import it from here
 
 
 # Commands on flat_green()'s 1 m putt straight up the green (swing rad/s, direction deg)

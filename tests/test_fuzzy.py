@@ -6,21 +6,17 @@ import numpy as np
 import pytest
 
 from controllers import fuzzy
+from controllers.putting_agent import PART_VARIABLES
 
-STRENGTH_AND_DIRECTION_WORDS = [
-    ("distance", [3, 23.3, 44.6, 65.3, 86], ["VeryShort", "Short", "Normal", "Long", "VeryLong"]),
-    ("grass", [0, 0.5, 1], ["Fast", "Normal", "Slow"]),
-    ("inclination", [0, 0.5, 1], ["Flat", "LittleHigh", "High"]),
-    ("direction", [0, 45, 90, 135, 180], ["MostRight", "Right", "Middle", "Left", "MostLeft"]),
-    ("hill", [-1, 0, 1], ["Left", "Middle", "Right"]),
-]
+# the putting agent's words for s1, s2, s3 (the strength part) and s4, s5 (THESIS.md §1)
+STRENGTH_AND_DIRECTION_WORDS = [*PART_VARIABLES["strength"], *PART_VARIABLES["direction"][:2]]
 TABLE3_STATE = [51.4, 0.5, 0.195, 122.85, -0.61]
 TABLE3_DEGREES = {  # thesis Table 3, two decimals
     "distance": {"Normal": 0.67, "Long": 0.33},
     "grass": {"Normal": 1.0},
-    "inclination": {"Flat": 0.61, "LittleHigh": 0.39},
+    "hill_height": {"Flat": 0.61, "LittleHigh": 0.39},  # the thesis's "inclination"
     "direction": {"Left": 0.73, "Middle": 0.27},
-    "hill": {"Left": 0.61, "Middle": 0.39},
+    "hill_location": {"Left": 0.61, "Middle": 0.39},
 }
 
 
@@ -36,8 +32,8 @@ def test_table3_rule_truths_of_strength_part():
     alpha, alpha_norm = rules.truth(TABLE3_STATE[:3])
     assert rules.n_rules == 45 and np.count_nonzero(alpha) == 4
     firing = {rules.rule_text(i): alpha[i] for i in np.flatnonzero(alpha)}
-    assert firing["IF distance is Normal AND grass is Normal AND inclination is Flat"] == pytest.approx(0.67 * 0.61, abs=0.005)
-    assert firing["IF distance is Long AND grass is Normal AND inclination is LittleHigh"] == pytest.approx(0.33 * 0.39, abs=0.005)
+    assert firing["IF distance is Normal AND grass is Normal AND hill_height is Flat"] == pytest.approx(0.67 * 0.61, abs=0.005)
+    assert firing["IF distance is Long AND grass is Normal AND hill_height is LittleHigh"] == pytest.approx(0.33 * 0.39, abs=0.005)
     np.testing.assert_allclose(alpha_norm, alpha, atol=1e-12)  # strong partitions: sum(alpha) = 1
 
 
@@ -106,9 +102,9 @@ def test_rule_base_prints_and_plots():
     rules = fuzzy.RuleBase(STRENGTH_AND_DIRECTION_WORDS[:3])
     lines = str(rules).splitlines()
     assert len(lines) == 45
-    assert lines[0] == "R1: IF distance is VeryShort AND grass is Fast AND inclination is Flat"
-    assert lines[-1] == "R45: IF distance is VeryLong AND grass is Slow AND inclination is High"
-    assert "R31: IF distance is Long AND grass is Normal AND inclination is Flat" in lines
+    assert lines[0] == "R1: IF distance is VeryShort AND grass is Fast AND hill_height is Flat"
+    assert lines[-1] == "R45: IF distance is VeryLong AND grass is Slow AND hill_height is High"
+    assert "R31: IF distance is Long AND grass is Normal AND hill_height is Flat" in lines
     fig = rules.plot()
     assert len(fig.axes) == 3
     matplotlib.pyplot.close(fig)

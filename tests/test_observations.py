@@ -38,14 +38,11 @@ def test_hill_location_comes_from_the_terrain_not_the_generator(side_m, expected
     assert (s[2] > 0.05) == (expected != 0.0)
 
 
-def test_the_agents_reading_of_the_states_matches_how_they_are_measured():
-    """controllers/ may not import putter/, so the agent keeps its own copy of how s2 and s5 are
-    scaled (for planning a new green's first putt); it must agree with observe."""
-    import inspect
-
-    from controllers.putting_agent import CORRIDOR_HALF_WIDTH_M, GRASS_STIMP_FT
+def test_grass_is_the_stimp_on_the_shared_scale():
+    """The agent reads a green's stimp back from s2 on controllers.conventions' scale (to plan a new
+    green's first putt); observe measures s2 on it."""
+    from controllers.conventions import FAST_STIMP_FT, SLOW_STIMP_FT
 
     for stimp_ft in (7.0, 9.5, 13.0):
         grass = observe(flat_green(stimp_ft=stimp_ft))[1]
-        assert GRASS_STIMP_FT[0] + grass * (GRASS_STIMP_FT[1] - GRASS_STIMP_FT[0]) == pytest.approx(stimp_ft)
-    assert inspect.signature(observe).parameters["corridor_half_width_m"].default == CORRIDOR_HALF_WIDTH_M
+        assert FAST_STIMP_FT + grass * (SLOW_STIMP_FT - FAST_STIMP_FT) == pytest.approx(stimp_ft)

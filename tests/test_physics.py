@@ -4,10 +4,10 @@ import mujoco
 import numpy as np
 import pytest
 
+from putter.probes import arrive_at_cup, capture_speed_mps, flat_green, straight_roll_drift_m
 from putter.rules import BALL_MASS_KG, BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
 from putter.scene import ROLL_CONTACTS, SceneSettings
 from putter.sim import PuttSimulator, StopReason
-from tests.conftest import flat_green
 
 STIMP_RELEASE_M = (2.5, 0.5)
 
@@ -31,21 +31,6 @@ def test_stimpmeter_roll_matches_the_green_speed(stimp_ft, roll_contact):
     assert rolled_ft == pytest.approx(stimp_ft, rel=0.03)
 
 
-def arrive_at_cup(sim, speed_mps, offset_m):
-    """Release the ball 8 cm before the hole, `offset_m` to its side, rolling straight up the green."""
-    hx, hy = sim.green.hole_m
-    return sim.release((hx + offset_m, hy - 0.08), (0.0, speed_mps))
-
-
-def capture_speed_mps(sim, offset_m, low=0.5, high=3.0, iterations=12):
-    """The fastest entry speed that still drops, by bisection (assumes one speed window)."""
-    assert arrive_at_cup(sim, low, offset_m).holed
-    for _ in range(iterations):
-        mid = 0.5 * (low + high)
-        low, high = (mid, high) if arrive_at_cup(sim, mid, offset_m).holed else (low, mid)
-    return low
-
-
 def test_centred_ball_drops_up_to_a_real_capture_speed(short_flat_sim):
     """Real cups capture a centred ball up to about 1.6 m/s; the bound is 1.45-1.85 m/s."""
     assert 1.45 <= capture_speed_mps(short_flat_sim, 0.0) <= 1.85
@@ -55,7 +40,7 @@ def test_off_centre_balls_drop_only_at_lower_speeds(short_flat_sim):
     centred = capture_speed_mps(short_flat_sim, 0.0)
     half = capture_speed_mps(short_flat_sim, 0.5 * CUP_RADIUS_M)
     edge = capture_speed_mps(short_flat_sim, 0.8 * CUP_RADIUS_M)
-    assert edge < half < centred
+    assert 0.0 < edge < half < centred  # 0.0: not even the slowest release drops
 
 
 @pytest.mark.parametrize("offset_m", [0.0, 0.5 * CUP_RADIUS_M])
@@ -72,16 +57,6 @@ def test_ball_in_the_cup_stays_there(short_flat_sim):
     ball = sim.data.qpos[sim.scene.ball_qpos][:3]
     assert np.hypot(*(ball[:2] - np.asarray(sim.green.hole_m))) < CUP_RADIUS_M
     assert ball[2] < sim.scene.rim_height_m - 0.05
-
-
-def straight_roll_drift_m(sim, bearing_deg, distance_m=3.0):
-    """Sideways offset of a 3 m roll released along `bearing_deg` from the green's start."""
-    speed = np.sqrt(2 * 5.49 / sim.green.stimp_ft * distance_m)
-    direction = np.array([np.cos(np.radians(bearing_deg)), np.sin(np.radians(bearing_deg))])
-    start = np.asarray(sim.green.start_m)
-    result = sim.release(start, speed * direction)
-    offset = result.final_position_m[:2] - start
-    return float(direction[0] * offset[1] - direction[1] * offset[0]), float(offset @ direction)
 
 
 @pytest.mark.parametrize("roll_contact, worst_drift_m", [("hfield", 0.020), ("tangent_plane", 0.001)])

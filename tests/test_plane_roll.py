@@ -6,11 +6,12 @@ import dataclasses
 import numpy as np
 import pytest
 
+from controllers.conventions import bearing_deg
 from conftest import flat_green
 from putter import plane_roll
 from putter.experiments import random_green_for
 from putter.greens import load_green, resolve_green
-from putter.sim import PuttSimulator, SimulationError, StopReason, bearing_deg
+from putter.sim import PuttSimulator, SimulationError, StopReason
 
 needs_kernel = pytest.mark.skipif(plane_roll.KERNEL is None, reason="putter._plane_roll was not built")
 

@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
+from controllers.conventions import stimp_decel_mps2
 from controllers.roll_model import (HillPrior, Launch, LaunchMap, SlopeField, angular_velocities, hole_approach,
-                                    modelled_approach, path_kinematics, stimp_decel_mps2)
+                                    modelled_approach, path_kinematics)
 
 G_ROLL = 5.0 / 7.0 * 9.81  # a solid ball rolling on a slope accelerates at 5/7 g sin(angle)
 
