@@ -2,8 +2,8 @@
 
 The template `models/putting_green.xml` is loaded with `mujoco.MjSpec`, the
 heightfield is sized to the green, the ball and arm are placed at the start,
-and the heightfield's elevation data is filled from numpy (as dm_control's
-`locomotion/arenas/bowl.py` does) before compiling.
+and the heightfield's elevations (the green resampled and the cup carved) are
+handed to the spec as an in-memory asset file before compiling.
 """
 
 from __future__ import annotations
