@@ -14,7 +14,7 @@ off centre). When that fails too, it says nothing and the agent falls back to it
 correction.
 
 Before any of that, a putt that passed the hole faster than the window but slowly enough to
-drop, and close by, is held (`_hold`): the next putt keeps its swing and only re-aims, on the
+drop, and close by, is held (`held_command`): the next putt keeps its swing and only re-aims, on the
 line through the passes seen at that swing. On a hill's ridge the pass moves by decimetres for
 a change of swing far below the model's error, and with the bias correction's swing changes the
 planner circled there (RESULTS.md, `tuned`).
@@ -117,7 +117,9 @@ class RollPlanner:
                                  float(wrap_deg(bearing_deg(offset) - yaw_deg)), float(np.hypot(*velocity)),
                                  float(wrap_deg(bearing_deg(velocity) - yaw_deg))))
 
-    def _misses(self, log_swing, yaw) -> tuple[np.ndarray, np.ndarray]:
+    def modelled_misses(self, log_swing, yaw) -> tuple[np.ndarray, np.ndarray]:
+        """The modelled hole approach (strength, side), in metres, of the commands (log swing, yaw)
+        (arrays of one shape): the launch map's launches rolled on the fitted slope field."""
         start, hole, _ = self.frame
         positions, velocities = self.launches.predict(np.exp(log_swing), yaw, start)
         return modelled_approach(self.field, positions, velocities, start_xy=start, hole_xy=hole,
@@ -125,7 +127,7 @@ class RollPlanner:
                                max_time_s=self.config.max_time_s)
 
     def _cost(self, log_swing, yaw, target: Target, origin) -> np.ndarray:
-        strength, side = self._misses(log_swing, yaw)
+        strength, side = self.modelled_misses(log_swing, yaw)
         c = self.config
         goal, (low, high), tolerances = target.goal, target.window_m, target.tolerances_m
         outside = np.clip(strength - goal[0] - high, 0.0, None) + np.clip(strength - goal[0] - low, None, 0.0)
@@ -157,7 +159,7 @@ class RollPlanner:
             delta = (0.1 * steps[0], 0.1 * steps[1])
             log_swing = np.array([point[0], point[0] + delta[0], point[0]])
             yaw = np.array([point[1], point[1], point[1] + delta[1]])
-            strength, side = self._misses(log_swing, yaw)
+            strength, side = self.modelled_misses(log_swing, yaw)
             target_strength = float(np.clip(strength[0], goal[0] + low, goal[0] + high))
             if target_strength == strength[0]:
                 slope = (side[2] - side[0]) / delta[1]
@@ -206,7 +208,7 @@ class RollPlanner:
             return held
         goal = np.zeros(2)
         if c.bias_correction:
-            modelled = np.array([float(m[0]) for m in self._misses(np.array([origin[0]]), np.array([origin[1]]))])
+            modelled = np.array([float(m[0]) for m in self.modelled_misses(np.array([origin[0]]), np.array([origin[1]]))])
             goal = modelled - observed
             if np.any(np.abs(goal) > BIAS_LIMITS_M):
                 return None
@@ -244,41 +246,14 @@ class RollPlanner:
             self.frame, self.field = kept
         return None if cost > self.config.accept_cost else (math.exp(best[0]), best[1])
 
-    def _holds(self, passed) -> bool:
-        """A pass [log swing, yaw, strength, side, speed] faster than the strength window (a slower
-        one is the planner's) but slow enough to drop, centred, that went by within HOLD_SIDE_M."""
-        _, _, strength, side, speed = passed
-        return strength > STRENGTH_WINDOW_M[1] and speed <= HOLD_SPEED_MPS and abs(side) <= HOLD_SIDE_M
-
     def _hold(self, origin):
-        """After a putt that `_holds`: the same swing, re-aimed so that the line side = a + b yaw
-        through the held passes at this swing goes through the hole (b the model's slope unless
-        they spread over HOLD_SPREAD_DEG of yaw and agree with its sign). The swing is nudged up
-        by HOLD_BUMP after HOLD_TRIES held putts at it, or when the last one, re-aimed, fell short.
-        None when the last putt does not hold."""
-        last = self.passes[-1]
-        same = [p for p in self.passes if abs(p[0] - origin[0]) < 1e-6 and self._holds(p)]
-        if self._holds(last) and len(same) < HOLD_TRIES:
-            swing = origin[0]
-        elif self._holds(last) or (last[2] < STRENGTH_WINDOW_M[0] and same):
-            swing = origin[0] + HOLD_BUMP
-        else:
-            return None
-        same = np.array(same)
-        yaws, sides = same[:, 1], same[:, 3]
-        _, modelled = self._misses(np.full(2, origin[0]), origin[1] + np.array([-1.0, 1.0]) * HOLD_SPREAD_DEG)
-        slope = (modelled[1] - modelled[0]) / (2 * HOLD_SPREAD_DEG)
-        if np.ptp(yaws) >= HOLD_SPREAD_DEG:
-            measured = np.polyfit(yaws, sides, 1)[0]
-            if measured * slope > 0:
-                slope = measured
-        if abs(slope) < 1e-6:
-            return None
-        yaw = yaws.mean() - sides.mean() / slope
-        yaw = float(np.clip(np.clip(yaw, origin[1] - HOLD_STEP_DEG, origin[1] + HOLD_STEP_DEG), *self.yaw_limits))
-        if swing == origin[0] and abs(yaw - origin[1]) < 1e-4:
-            return None
-        return math.exp(swing), yaw
+        """held_command for the passes so far, with the model's side slope at the last command."""
+        def model_slope() -> float:
+            _, modelled = self.modelled_misses(np.full(2, origin[0]),
+                                               origin[1] + np.array([-1.0, 1.0]) * HOLD_SPREAD_DEG)
+            return (modelled[1] - modelled[0]) / (2 * HOLD_SPREAD_DEG)
+
+        return held_command(self.passes, origin, model_slope=model_slope, yaw_limits=self.yaw_limits)
 
     def state(self) -> dict:
         """JSON-ready values plus the slope fit's normal equations as arrays (persistence format)."""
@@ -296,3 +271,42 @@ class RollPlanner:
             self.launches.load_state(state["launches"])
             self.field.load_state({key: state[key] for key in ("normal", "rhs", "samples")})
             self.passes = [list(map(float, p)) for p in state.get("passes", [])]  # files saved before holds have none
+
+
+def holds(passed) -> bool:
+    """A pass [log swing, yaw, strength, side, speed] faster than the strength window (a slower
+    one is the planner's) but slow enough to drop, centred, that went by within HOLD_SIDE_M."""
+    _, _, strength, side, speed = passed
+    return strength > STRENGTH_WINDOW_M[1] and speed <= HOLD_SPEED_MPS and abs(side) <= HOLD_SIDE_M
+
+
+def held_command(passes, origin, *, model_slope, yaw_limits) -> tuple[float, float] | None:
+    """After the last of `passes` ([log swing, yaw, strength, side, speed] per putt), made with
+    `origin` (log swing, yaw), when it `holds`: the same swing, re-aimed so that the line
+    side = a + b yaw through the held passes at this swing goes through the hole, within
+    HOLD_STEP_DEG and `yaw_limits`. b is `model_slope()` (m per degree of yaw, the model's) unless
+    the passes spread over HOLD_SPREAD_DEG of yaw and agree with its sign. The swing is nudged up
+    by HOLD_BUMP after HOLD_TRIES held putts at it, or when the last one, re-aimed, fell short.
+    Returns (swing rad/s, yaw deg), or None when the last putt does not hold."""
+    last = passes[-1]
+    same = [p for p in passes if abs(p[0] - origin[0]) < 1e-6 and holds(p)]
+    if holds(last) and len(same) < HOLD_TRIES:
+        swing = origin[0]
+    elif holds(last) or (last[2] < STRENGTH_WINDOW_M[0] and same):
+        swing = origin[0] + HOLD_BUMP
+    else:
+        return None
+    same = np.array(same)
+    yaws, sides = same[:, 1], same[:, 3]
+    slope = model_slope()
+    if np.ptp(yaws) >= HOLD_SPREAD_DEG:
+        measured = np.polyfit(yaws, sides, 1)[0]
+        if measured * slope > 0:
+            slope = measured
+    if abs(slope) < 1e-6:
+        return None
+    yaw = yaws.mean() - sides.mean() / slope
+    yaw = float(np.clip(np.clip(yaw, origin[1] - HOLD_STEP_DEG, origin[1] + HOLD_STEP_DEG), *yaw_limits))
+    if swing == origin[0] and abs(yaw - origin[1]) < 1e-4:
+        return None
+    return math.exp(swing), yaw

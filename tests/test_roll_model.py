@@ -117,45 +117,48 @@ def test_launch_map_is_affine_in_the_swing():
 
 
 @pytest.fixture
-def held_planner():
-    """A planner whose model says the pass moves 0.5 m to the right per degree of yaw."""
+def planner():
     from controllers.presets import load_preset
     from controllers.roll_planner import RollPlanner
 
-    planner = RollPlanner(load_preset("tuned").planner, swing_limits=(0.1, 10.0), yaw_limits=(-45.0, 225.0),
-                          aim_past_hole_m=0.4)
-    planner._misses = lambda log_swing, yaw: (np.zeros(len(yaw)), -0.5 * (np.asarray(yaw) - 100.0))
-    return planner
+    return RollPlanner(load_preset("tuned").planner, swing_limits=(0.1, 10.0), yaw_limits=(-45.0, 225.0),
+                       aim_past_hole_m=0.4)
 
 
-def test_a_held_pass_keeps_its_swing_and_re_aims_on_the_models_slope(held_planner):
-    held_planner.passes = [[0.8, 100.0, 1.0, 0.1, 1.3]]  # log swing, yaw, strength, side (m), speed (m/s)
-    swing, yaw = held_planner._hold((0.8, 100.0))
+def held(passes, origin):
+    """The held command after `passes` on a model whose pass moves 0.5 m to the right per degree of yaw."""
+    from controllers.roll_planner import held_command
+
+    return held_command(passes, origin, model_slope=lambda: -0.5, yaw_limits=(-45.0, 225.0))
+
+
+def test_a_held_pass_keeps_its_swing_and_re_aims_on_the_models_slope():
+    passes = [[0.8, 100.0, 1.0, 0.1, 1.3]]  # log swing, yaw, strength, side (m), speed (m/s)
+    swing, yaw = held(passes, (0.8, 100.0))
     assert swing == pytest.approx(math.exp(0.8)) and yaw == pytest.approx(100.2)  # 100 - 0.1 / -0.5
 
 
-def test_held_passes_at_one_swing_measure_the_slope_when_it_agrees_in_sign(held_planner):
-    held_planner.passes = [[0.8, 100.0, 1.0, 0.1, 1.3], [0.8, 100.2, 1.0, -0.3, 1.3]]  # -2 m/deg
-    assert held_planner._hold((0.8, 100.2))[1] == pytest.approx(100.1 - (-0.1) / -2.0)
-    held_planner.passes[1][3] = 0.3  # +1 m/deg, against the model: its -0.5 is kept
-    assert held_planner._hold((0.8, 100.2))[1] == pytest.approx(100.1 - 0.2 / -0.5)
+def test_held_passes_at_one_swing_measure_the_slope_when_it_agrees_in_sign():
+    passes = [[0.8, 100.0, 1.0, 0.1, 1.3], [0.8, 100.2, 1.0, -0.3, 1.3]]  # -2 m/deg
+    assert held(passes, (0.8, 100.2))[1] == pytest.approx(100.1 - (-0.1) / -2.0)
+    passes[1][3] = 0.3  # +1 m/deg, against the model: its -0.5 is kept
+    assert held(passes, (0.8, 100.2))[1] == pytest.approx(100.1 - 0.2 / -0.5)
 
 
-def test_a_held_swing_that_falls_short_is_nudged_up(held_planner):
-    held_planner.passes = [[0.8, 100.0, 1.0, 0.1, 1.3], [0.8, 100.2, -1.0, 2.0, 0.0]]
-    swing, yaw = held_planner._hold((0.8, 100.2))
+def test_a_held_swing_that_falls_short_is_nudged_up():
+    passes = [[0.8, 100.0, 1.0, 0.1, 1.3], [0.8, 100.2, -1.0, 2.0, 0.0]]
+    swing, yaw = held(passes, (0.8, 100.2))
     assert swing == pytest.approx(math.exp(0.805)) and yaw == pytest.approx(100.2)
-    held_planner.passes = [[0.8, 100.0 + 0.1 * k, 1.0, 0.1 - 0.02 * k, 1.3] for k in range(8)]  # 8 tries
-    assert held_planner._hold((0.8, 100.7))[0] == pytest.approx(math.exp(0.805))
+    passes = [[0.8, 100.0 + 0.1 * k, 1.0, 0.1 - 0.02 * k, 1.3] for k in range(8)]  # 8 tries
+    assert held(passes, (0.8, 100.7))[0] == pytest.approx(math.exp(0.805))
 
 
 @pytest.mark.parametrize("passed", [[0.8, 100.0, 1.0, 0.01, 1.7],  # too fast to drop
                                     [0.8, 100.0, 1.0, 1.2, 1.0],  # too far off
                                     [0.8, 100.0, -0.5, 0.01, 0.1],  # short of the hole
                                     [0.8, 100.0, 0.3, 0.01, 0.9]])  # in the window: the planner's
-def test_passes_that_could_not_drop_are_not_held(held_planner, passed):
-    held_planner.passes = [passed]
-    assert held_planner._hold((0.8, 100.0)) is None
+def test_passes_that_could_not_drop_are_not_held(passed):
+    assert held([passed], (0.8, 100.0)) is None
 
 
 def test_hill_prior_gradient_hand_worked():
@@ -199,15 +202,15 @@ def test_hill_prior_from_rise_recovers_the_hill_that_observe_measured():
     assert prior.height / G_ROLL == pytest.approx(height_m, rel=0.1)
 
 
-def test_no_first_putt_plan_without_launches_or_on_a_green_already_putted(held_planner):
+def test_no_first_putt_plan_without_launches_or_on_a_green_already_putted(planner):
     geometry = dict(start_xy=(0.0, 0.0), hole_xy=(0.0, 3.0), stimp_ft=10.0, hill_height_m=0.0, hill_right_m=0.0)
-    assert held_planner.first_putt([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0, **geometry) is None  # no launch yet
-    held_planner.launches.add(Launch(2.0, 90.0, 0.2, 0.0, 1.2, 0.0))
-    held_planner.situation = [30.0, 0.5, 0.0, 90.0, 0.0]
-    assert held_planner.first_putt([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0, **geometry) is None  # putted on
+    assert planner.first_putt([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0, **geometry) is None  # no launch yet
+    planner.launches.add(Launch(2.0, 90.0, 0.2, 0.0, 1.2, 0.0))
+    planner.situation = [30.0, 0.5, 0.0, 90.0, 0.0]
+    assert planner.first_putt([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0, **geometry) is None  # putted on
 
 
-def test_with_no_slow_pass_the_planner_plans_a_fast_centred_one(held_planner, monkeypatch):
+def test_with_no_slow_pass_the_planner_plans_a_fast_centred_one(monkeypatch):
     """A crest just before the hole (a synthetic model): a swing below e^0.7 stops short (1 m),
     and every one that clears it passes 1.2 m or more beyond the aim, past the slow window's 0.6 m.
     The planner then plans for the fast target: a pass within FAST_SIDE_M of the centre and at most
@@ -216,15 +219,20 @@ def test_with_no_slow_pass_the_planner_plans_a_fast_centred_one(held_planner, mo
     import types
 
     from controllers import roll_planner
+    from controllers.presets import load_preset
     from controllers.roll_model import Launch
-    from controllers.roll_planner import PuttPath
+    from controllers.roll_planner import PuttPath, RollPlanner
 
     def misses(log_swing, yaw):
         log_swing, yaw = np.asarray(log_swing, float), np.asarray(yaw, float)
         return np.where(log_swing < 0.7, -1.0, 1.2 + 4.0 * (log_swing - 0.7)), -0.5 * (yaw - 100.0)
 
-    planner = held_planner
-    planner._misses = misses
+    class CrestPlanner(RollPlanner):
+        def modelled_misses(self, log_swing, yaw):
+            return misses(log_swing, yaw)
+
+    planner = CrestPlanner(load_preset("tuned").planner, swing_limits=(0.1, 10.0), yaw_limits=(-45.0, 225.0),
+                           aim_past_hole_m=0.4)
     planner.field, planner.frame = types.SimpleNamespace(decel_mps2=0.5), ([0.0, 0.0], [0.0, 3.0], 10.0)
     planner.launches.add(Launch(2.0, 90.0, 0.2, 0.0, 1.2, 0.0))
     # the last putt: straight through the hole at 1.6 m/s (too fast to hold), where the model says
