@@ -26,7 +26,7 @@ SETTINGS = {
     "tangent plane, RK4 10 ms (default)": SceneSettings(),
     "tangent plane, RK4 5 ms": SceneSettings(plane_integrator="RK4", plane_timestep_s=0.005),
     "tangent plane, implicitfast 2 ms": SceneSettings(plane_integrator="implicitfast", plane_timestep_s=0.002),
-    "heightfield, RK4 1 ms, crossed twin (sessions 1-6)": SceneSettings(roll_contact="hfield"),
+    "heightfield, RK4 1 ms, crossed twin": SceneSettings(roll_contact="hfield"),
 }
 
 

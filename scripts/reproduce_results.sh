@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every experiment behind docs/RESULTS.md "The integrated agent and the thesis's experiments",
 # with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped
-# when run again; the results go to runs/NAME/. On the 2-core machine they take about 12 minutes
-# in all (session 8; the heightfield roll of sessions 1-6 took about 2 hours).
+# when run again; the results go to runs/NAME/. On a 2-core machine they take about 12 minutes
+# in all.
 # Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
 workers="${1:-2}"

@@ -233,7 +233,7 @@ def test_context_inputs_let_one_map_hold_two_greens():
 
 def test_corrector_memory_saved_before_brackets_still_loads():
     corrector = MissCorrector(load_preset("tuned").direction, nominal_slope=1.0, max_step=20.0)
-    corrector.load_state([[1.0], 92.0, -24.0])  # the bare [situation, u, e] files of session 2 hold
+    corrector.load_state([[1.0], 92.0, -24.0])  # the bare [situation, u, e] of files saved without brackets
     assert corrector.state() == {"previous": [[1.0], 92.0, -24.0], "bracket": None}
 
 
