@@ -3,7 +3,7 @@
 Packages: putter and controllers with their subpackages, the presets' folder, and the top-level models/
 folder installed as putter.models (pyproject.toml maps the folder and lists each folder's data files).
 The kernel is optional: without a C compiler the install goes on and the roll runs in Python
-(putter.plane_roll). -ffp-contract=off keeps the kernel's arithmetic that of the Python loop, bit for bit.
+(putter.roll). -ffp-contract=off keeps the kernel's arithmetic that of the Python loop, bit for bit.
 """
 
 from setuptools import Extension, find_packages, setup

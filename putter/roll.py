@@ -24,6 +24,7 @@ import numpy as np
 
 from putter.plane_roll import KERNEL, CompiledPlaneRoll, Stop
 from putter.rules import BALL_DIAMETER_M, CUP_RADIUS_M
+from putter.scene import PHASES
 
 SAMPLE_STEPS = 10  # one trajectory sample (and stop check) per 10 ms of simulated time
 
@@ -97,7 +98,7 @@ class Samples:
         self._arrays = (np.empty(capacity), np.empty((capacity, 7)), np.empty((capacity, arm_bodies, 3)),
                         np.empty((capacity, arm_bodies, 4)))
         self.count = 0
-        self.steps = {"stroke": 0, "strike": 0, "roll": 0, "plane": 0}  # mj_step calls per phase
+        self.steps = dict.fromkeys(PHASES, 0)  # mj_step calls per phase
         self.take()
 
     @property
