@@ -28,13 +28,16 @@ def flat_green(*, size_m=(5.0, 7.0), start_m=(2.5, 1.0), hole_m=(2.5, 2.0), stim
                  hole_m=hole_m, stimp_ft=stimp_ft)
 
 
-def sloped_green(slope: float, *, size_m=(3.0, 3.0), stimp_ft=10.0) -> Green:
-    """A plane rising `slope` (rise/run) along +y: downhill is -y."""
+def sloped_green(slope: float, *, size_m=(3.0, 3.0), stimp_ft=10.0, shelf_m=0.5) -> Green:
+    """A plane rising `slope` (rise/run) along +y, downhill -y, up to a flat shelf along its top
+    `shelf_m`, where the start and the hole lie: the simulator takes only a start a ball rests on,
+    and a ball set down on the slope rolls off the lower edge as on an unbounded plane."""
     n_cols, n_rows = (int(round(extent / GRID_M)) + 1 for extent in size_m)
     y = np.linspace(0.0, size_m[1], n_rows)
-    heights = np.repeat((slope * y)[:, None], n_cols, axis=1)
-    return Green(name=f"slope_{slope:g}", heights_m=heights, size_m=size_m, start_m=(1.5, 0.5),
-                 hole_m=(1.5, 2.6), stimp_ft=stimp_ft)
+    heights = np.repeat((slope * np.minimum(y, size_m[1] - shelf_m))[:, None], n_cols, axis=1)
+    shelf_y = size_m[1] - 0.5 * shelf_m
+    return Green(name=f"slope_{slope:g}", heights_m=heights, size_m=size_m, start_m=(0.75 * size_m[0], shelf_y),
+                 hole_m=(0.25 * size_m[0], shelf_y), stimp_ft=stimp_ft)
 
 
 def unit(bearing: float) -> np.ndarray:
