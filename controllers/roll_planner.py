@@ -208,7 +208,8 @@ class RollPlanner:
             return held
         goal = np.zeros(2)
         if c.bias_correction:
-            modelled = np.array([float(m[0]) for m in self.modelled_misses(np.array([origin[0]]), np.array([origin[1]]))])
+            modelled = np.array([float(m[0]) for m in self.modelled_misses(np.array([origin[0]]),
+                                                                             np.array([origin[1]]))])
             goal = modelled - observed
             if np.any(np.abs(goal) > BIAS_LIMITS_M):
                 return None

@@ -24,7 +24,7 @@ SWING_PIVOT_HEIGHT_M = 0.8
 BACKSWING_RAD = 0.15
 HFIELD_BASE_M = 0.1
 ROLL_CONTACTS = ("hfield", "tangent_plane")
-PHASES = ("stroke", "strike", "roll", "plane")  # of a putt: Scene.enter steps the model as each; step_counts counts each
+PHASES = ("stroke", "strike", "roll", "plane")  # of a putt, each stepped as Scene.enter sets it
 
 
 @dataclasses.dataclass(frozen=True)

@@ -111,8 +111,6 @@ def _check_the_ball_rests_at_the_start(green, rolling_friction: float) -> None:
                          f"{limit:.1%} a ball rests on at stimp {green.stimp_ft:g} ft; it would roll away before the stroke")
 
 
-
-
 class PuttSimulator:
     """Plays putts on one green. Every putt starts from the same reset state, so the
     same command gives a bit-identical result; the last `result_cache_size` results are
@@ -190,7 +188,6 @@ class PuttSimulator:
         d.qpos[s.swing_qpos] = -BACKSWING_RAD
         d.ctrl[s.direction_actuator] = yaw_rad
         d.ctrl[s.swing_actuator] = swing_radps
-        self.roll.on_plane = False
         mujoco.mj_forward(m, d)
 
     def address(self, direction_deg: float) -> None:

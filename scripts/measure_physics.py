@@ -30,8 +30,8 @@ import numpy as np
 
 from controllers.conventions import bearing_deg, stimp_decel_mps2, wrap_deg
 from putter.greens import load_green, resolve_green
-from putter.probes import (ARRIVAL_LEAD_M, arrive_at_cup, capture_speed_mps, flat_green, sloped_green, straight_roll_drift_m,
-                           straight_roll_speed_mps, unit)
+from putter.probes import (ARRIVAL_LEAD_M, arrive_at_cup, capture_speed_mps, flat_green, sloped_green,
+                           straight_roll_drift_m, straight_roll_speed_mps, unit)
 from putter.rules import BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
 from putter.scene import SWING_PIVOT_HEIGHT_M, SceneSettings, rolling_friction_for_stimp
 from putter.sim import PuttSimulator, StopReason

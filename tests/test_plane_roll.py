@@ -79,7 +79,8 @@ def test_full_sample_arrays_grow_and_lose_nothing(short_flat_sim, compiled):
 def test_a_warning_in_the_kernel_raises_the_simulation_error(monkeypatch):
     stops = []
     run = plane_roll.CompiledPlaneRoll.run
-    monkeypatch.setattr(plane_roll.CompiledPlaneRoll, "run", lambda self, *args, **kwargs: stops.append(run(self, *args, **kwargs)) or stops[-1])
+    monkeypatch.setattr(plane_roll.CompiledPlaneRoll, "run",
+                        lambda self, *args, **kwargs: stops.append(run(self, *args, **kwargs)) or stops[-1])
     sim = PuttSimulator(flat_green())
     sim.model.opt.gravity[:] = [0.0, 0.0, -1e12]  # the ball's acceleration overflows on the plane
     with pytest.raises(SimulationError, match="diverged"):
