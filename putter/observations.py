@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from controllers.conventions import (CORRIDOR_HALF_WIDTH_M, FAST_STIMP_FT, HILL_HEIGHT_UNIT_M, SLOW_STIMP_FT,
-                                    STATE_NAMES)
+                                    STATE_NAMES, bearing_deg)
 
 __all__ = ["STATE_NAMES", "FLAT_RISE_M", "observe", "state_bounds"]
 
@@ -64,6 +64,6 @@ def observe(green, *, corridor_half_width_m: float = CORRIDOR_HALF_WIDTH_M) -> n
         length_m * 10.0,
         float(np.clip((FAST_STIMP_FT - green.stimp_ft) / (FAST_STIMP_FT - SLOW_STIMP_FT), 0.0, 1.0)),
         float(np.clip(peak_m / HILL_HEIGHT_UNIT_M, 0.0, 1.0)),
-        float(np.clip(math.degrees(math.atan2(line[1], line[0])), 0.0, 180.0)),
+        float(np.clip(bearing_deg(line), 0.0, 180.0)),
         float(np.clip(location, -1.0, 1.0)),
     ])

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from controllers.conventions import bearing_deg
 from putter.contact_plane import TangentPlane
 from putter.scene import SceneSettings
 from putter.sim import PuttSimulator
@@ -64,7 +65,7 @@ def test_plane_steps_are_close_to_a_fine_reference_on_a_hill():
     from putter.greens import load_green, resolve_green
 
     green = load_green(resolve_green("single_hill"))
-    bearing = math.degrees(math.atan2(*(np.subtract(green.hole_m, green.start_m))[::-1]))
+    bearing = bearing_deg(np.subtract(green.hole_m, green.start_m))
     fine = SceneSettings(plane_integrator="RK4", plane_timestep_s=0.00025)
     ends = [PuttSimulator(green, settings=settings).putt(2.0, bearing).final_position_m
             for settings in (SceneSettings(), fine)]

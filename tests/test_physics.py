@@ -4,6 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from controllers.conventions import wrap_deg
 from putter.probes import arrive_at_cup, capture_speed_mps, flat_green, straight_roll_drift_m
 from putter.rules import BALL_MASS_KG, BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
 from putter.scene import ROLL_CONTACTS, SceneSettings
@@ -83,5 +84,5 @@ def test_launch_speed_is_linear_in_the_swing_command(short_flat_sim):
 @pytest.mark.parametrize("direction_deg", [-150.0, -30.0, 0.0, 45.0, 90.0, 123.07, 179.0])
 def test_launch_direction_follows_the_direction_motor(wide_flat_sim, direction_deg):
     result = wide_flat_sim.putt(1.0, direction_deg)
-    error = (result.launch_direction_deg - direction_deg + 180) % 360 - 180
+    error = wrap_deg(result.launch_direction_deg - direction_deg)
     assert abs(error) <= 0.05
