@@ -41,11 +41,12 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
+from controllers.conventions import bearing_deg
 from putter.green_maker import make_random_green
 from putter.greens import as_green
 from putter.observations import state_bounds
 from putter.rewards import RewardShape
-from putter.sim import PuttSimulator, bearing_deg
+from putter.sim import PuttSimulator
 from putter.task import PuttTask, total_reward
 
 RENDER_MODES = ("rgb_array", "rerun")

@@ -31,9 +31,10 @@ from dm_control.rl import control
 from dm_control.suite import base
 from mujoco import mj_forward
 
+from controllers.conventions import bearing_deg
 from putter.greens import as_green
 from putter.rewards import RewardShape
-from putter.sim import PuttResult, PuttSimulator, bearing_deg
+from putter.sim import PuttResult, PuttSimulator
 from putter.task import PuttStep, PuttTask
 
 
