@@ -23,6 +23,8 @@ import math
 from importlib.resources import files
 from pathlib import Path
 
+from controllers.anfis import MODES as ANFIS_MODES
+from controllers.conventions import STATE_NAMES
 from controllers.toml_file import TomlFileError, read_toml
 
 PRESETS_DIR = Path(str(files("controllers") / "presets"))  # package data, beside this module once installed
@@ -34,10 +36,8 @@ MAX_PLANNER_CANDIDATES = 10_000  # putts modelled per candidate grid (the tuned 
 MAX_PLANNER_STEPS = 10_000  # time steps of one modelled roll, max_time_s / step_s (tuned: 600)
 PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")
-ANFIS_MODES = ("hybrid", "gd", "lse_then_gd", "lse")
 CORRECTIONS = ("proportional", "secant", "bracketed")
 MISS_SOURCES = ("rest", "path")
-CONTEXT_STATES = ("distance", "grass", "inclination", "direction", "hill_location")  # s1..s5
 
 
 class PresetError(ValueError):
@@ -88,7 +88,7 @@ class ANFISConfig:
     # Reset RLS's covariance to s0 I before every update: each step then moves the output at the
     # current decision onto its target (no averaging over past targets, and no wind-up).
     covariance_reset: bool = False
-    # Observed states fed to the ANFIS beside the decision (names from CONTEXT_STATES), each scaled
+    # Observed states fed to the ANFIS beside the decision (names from STATE_NAMES), each scaled
     # from its range to [0, 1] and split by `context_words` bells, so that one command map can hold
     # different greens (the thesis's ANFIS reads the decision alone).
     context: tuple[str, ...] = ()
@@ -237,8 +237,8 @@ def load_preset(name_or_path: str | Path) -> Preset:
         return build
 
     def names(value, field):
-        if not isinstance(value, list) or not all(v in CONTEXT_STATES for v in value) or len(set(value)) < len(value):
-            raise PresetError(f"{where}: {field}: expected distinct state names from {', '.join(CONTEXT_STATES)}, "
+        if not isinstance(value, list) or not all(v in STATE_NAMES for v in value) or len(set(value)) < len(value):
+            raise PresetError(f"{where}: {field}: expected distinct state names from {', '.join(STATE_NAMES)}, "
                               f"got {value!r}")
         return tuple(value)
 

@@ -2,8 +2,8 @@
 
 The template `models/putting_green.xml` is loaded with `mujoco.MjSpec`, the
 heightfield is sized to the green, the ball and arm are placed at the start,
-and the heightfield's elevation data is filled from numpy (as dm_control's
-`locomotion/arenas/bowl.py` does) before compiling.
+and the heightfield's elevations (the green resampled and the cup carved) are
+handed to the spec as an in-memory asset file before compiling.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from scipy.ndimage import map_coordinates
 from putter.assets import SCENE_XML, STIMP_CALIBRATION
 from putter.contact_plane import TangentPlane
 from putter.greens import GreenError
-from putter.rules import BALL_RADIUS_M, CUP_DEPTH_M, CUP_RADIUS_M
+from putter.rules import BALL_RADIUS_M, CUP_DEPTH_M
 
 SWING_PIVOT_HEIGHT_M = 0.8
 BACKSWING_RAD = 0.15
@@ -29,6 +29,7 @@ ROLL_CONTACTS = ("hfield", "tangent_plane")
 # Building it takes about SCENE_BYTES_PER_CELL bytes a cell at its peak (scripts/measure_scene_memory.py).
 MAX_SCENE_CELLS = 4_100_000
 SCENE_BYTES_PER_CELL = 64
+PHASES = ("stroke", "strike", "roll", "plane")  # of a putt, each stepped as Scene.enter sets it
 
 
 @dataclasses.dataclass(frozen=True)
@@ -159,6 +160,21 @@ class Scene:
         model.geom_contype[self.plane_geom] = model.geom_conaffinity[self.plane_geom] = int(on)
         for geom in self.surface_geoms:
             model.geom_contype[geom] = model.geom_conaffinity[geom] = int(not on)
+
+    def enter(self, model: mujoco.MjModel, phase: str) -> None:
+        """Set `model`'s integrator, timestep and ball contact for one of a putt's PHASES: "stroke"
+        (the template's integrator and timestep), "strike" (the same integrator at the strike
+        timestep), "roll" (the roll integrator), all three on the heightfields, or "plane" (the
+        plane's integrator and timestep, the ball on the tangent plane)."""
+        integrator, timestep_s = {
+            "stroke": (self.stroke_integrator, self.timestep_s),
+            "strike": (self.stroke_integrator, self.strike_timestep_s),
+            "roll": (self.roll_integrator, self.timestep_s),
+            "plane": (self.plane_integrator, self.plane_timestep_s),
+        }[phase]
+        model.opt.integrator, model.opt.timestep = integrator, timestep_s
+        if self.plane is not None:
+            self.use_plane(model, phase == "plane")
 
     def ball_rest_height(self, xy) -> float:
         return float(self.green.height_at(np.asarray(xy, float))) + BALL_RADIUS_M

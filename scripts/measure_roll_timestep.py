@@ -1,5 +1,5 @@
-"""Where a putt's time goes on the heightfield roll (`roll_contact="hfield"`, the roll of sessions
-1-6), and what cheaper settings of it would cost in physics. The default roll, on the tangent
+"""Where a putt's time goes on the heightfield roll (`roll_contact="hfield"`, the whole roll on the
+heightfield), and what cheaper settings of it would cost in physics. The default roll, on the tangent
 plane, has its own figures in docs/RESULTS.md ("The roll on a tangent plane").
 
     python scripts/measure_roll_timestep.py [--seeds 3 7] [--no-drift]
@@ -29,9 +29,10 @@ import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from measure_physics import DRIFT_STARTS_CELLS, flat_green, straight_roll_drift_m  # noqa: E402
+from measure_physics import DRIFT_STARTS_CELLS  # noqa: E402
 
 from putter.experiments import random_green_for  # noqa: E402
+from putter.probes import flat_green, straight_roll_drift_m  # noqa: E402
 from putter.scene import SceneSettings  # noqa: E402
 from putter.sim import PuttSimulator  # noqa: E402
 
@@ -50,14 +51,17 @@ class _RollSettings(PuttSimulator):
     def __init__(self, green, *, integrator="RK4", roll_timestep_s=0.001, crossed=True, time_constant_s=None):
         super().__init__(green, settings=SceneSettings(roll_integrator=integrator, crossed_hfield=crossed,
                                                        roll_contact="hfield"), result_cache_size=0)
-        self.roll_timestep_s = roll_timestep_s
+        enter = self.scene.enter
+
+        def enter_with_the_roll_timestep(model, phase):
+            enter(model, phase)
+            if phase == "roll":
+                model.opt.timestep = roll_timestep_s
+
+        self.scene.enter = enter_with_the_roll_timestep  # this scene's "roll" phase only
         if time_constant_s is not None:
             surfaces = np.flatnonzero(self.model.geom_type == mujoco.mjtGeom.mjGEOM_HFIELD)
             self.model.geom_solref[[self.scene.ball_geom, *surfaces], 0] = time_constant_s
-
-    def _roll(self, samples, *args, **kwargs):
-        self.model.opt.timestep = self.roll_timestep_s
-        return super()._roll(samples, *args, **kwargs)
 
 
 def play(sim) -> tuple[np.ndarray, list[dict], float]:
