@@ -26,6 +26,7 @@ from hypothesis.extra import numpy as hnp
 from PIL import Image
 
 from controllers import presets
+from controllers.conventions import STATE_NAMES
 from putter.cli import main
 
 FAST = settings(max_examples=15, deadline=None, database=None, derandomize=True,
@@ -222,7 +223,7 @@ def preset_tables(draw) -> dict:
     for part in ("strength", "direction"):  # context inputs, often many words
         anfis = table[part].get("anfis")
         if anfis is not None and draw(st.booleans()):
-            states = draw(st.lists(st.sampled_from(presets.CONTEXT_STATES), unique=True, max_size=5))
+            states = draw(st.lists(st.sampled_from(STATE_NAMES), unique=True, max_size=5))
             anfis.update(context=states, context_ranges=[[0.0, 1.0]] * len(states),
                          context_words=draw(st.integers(1, presets.MAX_WORDS + 1)),
                          words=draw(st.integers(1, presets.MAX_WORDS + 1)))

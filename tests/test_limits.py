@@ -14,6 +14,7 @@ import pytest
 from PIL import Image, ImageFile
 
 from controllers import persistence, presets, roll_planner
+from controllers.conventions import STATE_NAMES
 from controllers.toml_file import MAX_TOML_BYTES
 from putter import greens, scene
 from putter.cli import main
@@ -179,7 +180,7 @@ def preset_file(tmp_path: Path, text: str) -> Path:
 
 def with_context(text: str, part: str, context_words: int) -> str:
     """The preset with every context state on `part`'s ANFIS, split by `context_words` bells."""
-    states = list(presets.CONTEXT_STATES)
+    states = list(STATE_NAMES)
     extra = (f"context = {json.dumps(states)}\ncontext_ranges = {[[0.0, 1.0]] * len(states)}\n"
              f"context_words = {context_words}\n")
     header = next(line for line in text.splitlines() if line.startswith(f"[{part}.anfis]"))
@@ -189,7 +190,7 @@ def with_context(text: str, part: str, context_words: int) -> str:
 def test_a_preset_past_the_rule_limit_is_refused_before_building(capsys, tmp_path):
     text = with_context(bundled_preset_text(), "direction", presets.MAX_WORDS)
     code, out, err = run(capsys, *TRAIN_ONE_PUTT, "--preset", preset_file(tmp_path, text), "--out", tmp_path / "r")
-    rules = 3 * presets.MAX_WORDS ** len(presets.CONTEXT_STATES)
+    rules = 3 * presets.MAX_WORDS ** len(STATE_NAMES)
     assert_one_line_error(code, out, err, "p.toml", "direction.anfis.context_words", f"{rules} rules",
                           f"more than {presets.MAX_ANFIS_RULES}", "GiB")
     assert not (tmp_path / "r").exists()
