@@ -3,8 +3,11 @@
 Two decomposed parts, each an FQL over 45 rules whose global action (the *decision*) goes
 into an ANFIS whose output is the motor command:
 
-* strength: FQL over (s1 distance, s2 grass, s3 inclination) -> ANFIS -> swing velocity (rad/s);
-* direction: FQL over (s4 direction, s5 hill location, s3 inclination) -> ANFIS -> yaw (deg).
+* strength: FQL over (s1 distance, s2 grass, s3 hill height) -> ANFIS -> swing velocity (rad/s);
+* direction: FQL over (s4 direction, s5 hill location, s3 hill height) -> ANFIS -> yaw (deg).
+
+(The thesis calls s3 the hill's "inclination" and measures it as its height; the code calls it
+hill_height.)
 
 Decision units (our reading; the thesis gives none): with "relative" singletons a rule's local
 actions sit around its own word centre, so the strength decision is an intended roll distance
@@ -35,27 +38,27 @@ import json
 import numpy as np
 
 from controllers import persistence
+from controllers.persistence import Nullable
 from controllers.anfis import ANFIS
 from controllers.fql import FuzzyQLearner
 from controllers.fuzzy import RuleBase
-from controllers.presets import CONTEXT_STATES, PartConfig, Preset
+from controllers.conventions import CORRIDOR_HALF_WIDTH_M, FAST_STIMP_FT, HILL_HEIGHT_UNIT_M, SLOW_STIMP_FT, STATE_NAMES
+from controllers.presets import PartConfig, Preset
 from controllers.roll_planner import PuttPath, RollPlanner
 
 DISTANCE_DM = ("distance", [3.0, 23.3, 44.6, 65.3, 86.0], ["VeryShort", "Short", "Normal", "Long", "VeryLong"])
 GRASS = ("grass", [0.0, 0.5, 1.0], ["Fast", "Normal", "Slow"])
-INCLINATION = ("inclination", [0.0, 0.5, 1.0], ["Flat", "LittleHigh", "High"])
+HILL_HEIGHT = ("hill_height", [0.0, 0.5, 1.0], ["Flat", "LittleHigh", "High"])
 DIRECTION_DEG = ("direction", [0.0, 45.0, 90.0, 135.0, 180.0], ["MostRight", "Right", "Middle", "Left", "MostLeft"])
 HILL_LOCATION = ("hill_location", [-1.0, 0.0, 1.0], ["Left", "Middle", "Right"])
 
 # Which observed states (indices into s1..s5) each part's rules read, in rule-base order.
 PART_STATES = {"strength": (0, 1, 2), "direction": (3, 4, 2)}
-STATE_INDEX = {name: i for i, name in enumerate(CONTEXT_STATES)}  # an ANFIS context name -> index into s1..s5
-PART_VARIABLES = {"strength": (DISTANCE_DM, GRASS, INCLINATION), "direction": (DIRECTION_DEG, HILL_LOCATION, INCLINATION)}
+STATE_INDEX = {name: i for i, name in enumerate(STATE_NAMES)}  # an ANFIS context name -> index into s1..s5
+PART_VARIABLES = {"strength": (DISTANCE_DM, GRASS, HILL_HEIGHT), "direction": (DIRECTION_DEG, HILL_LOCATION, HILL_HEIGHT)}
 MIN_ROLL_FRACTION = 0.05
 TURNED_BACK_M = 0.05  # a ball whose furthest reach is this far beyond where it ended had turned back
 STATE_VERSION = 1
-GRASS_STIMP_FT = (13.0, 7.0)  # s2 = 0 and 1 (putter.observations' FAST_ and SLOW_STIMP_FT)
-CORRIDOR_HALF_WIDTH_M = 1.0  # s5 = +1 (putter.observations.observe's corridor_half_width_m)
 FULL_TURN_DEG = 360.0
 
 
@@ -249,8 +252,12 @@ class MissCorrector:
         return {"previous": self.previous, "bracket": self.bracket}
 
     def load_state(self, state) -> None:
-        """`state` from `state()`; a bare list is a file saved before brackets (its `previous`)."""
+        """`state` from `state()`; a bare list is a file saved before brackets (its `previous`). One
+        that does not fit raises ValueError."""
         state = {"previous": state, "bracket": None} if state is None or isinstance(state, list) else state
+        side = Nullable((float, float, float))  # [u, e, other]
+        persistence.check_json("correctors", state, {"previous": Nullable(([float], float, float)),
+                                                     "bracket": Nullable(([float], side, side))})
         self.previous, self.bracket = state["previous"], state["bracket"]
 
 
@@ -293,7 +300,7 @@ class PuttingAgent:
         }
         self.planner = None if preset.planner is None else RollPlanner(
             preset.planner, swing_limits=command_limits["strength"], yaw_limits=command_limits["direction"],
-            aim_past_hole_m=preset.strength.aim_past_hole_m)
+            aim_past_hole_m=preset.strength.aim_past_hole_m, source=preset.source or preset.name)
 
     def act(self, states, *, explore: bool = True) -> dict[str, PartDecision]:
         """Each part's decision and motor command for observed states s1..s5. With a planner, the
@@ -307,8 +314,8 @@ class PuttingAgent:
             first = self.planner.first_putt(
                 states.tolist(), decisions["strength"].command, decisions["direction"].command, start_xy=(0.0, 0.0),
                 hole_xy=(distance_dm / 10.0 * np.cos(bearing), distance_dm / 10.0 * np.sin(bearing)),
-                stimp_ft=GRASS_STIMP_FT[0] + grass * (GRASS_STIMP_FT[1] - GRASS_STIMP_FT[0]),
-                hill_height_m=hill_height, hill_right_m=hill_location * CORRIDOR_HALF_WIDTH_M)
+                stimp_ft=FAST_STIMP_FT + grass * (SLOW_STIMP_FT - FAST_STIMP_FT),
+                hill_height_m=hill_height * HILL_HEIGHT_UNIT_M, hill_right_m=hill_location * CORRIDOR_HALF_WIDTH_M)
             for name, command in zip(("strength", "direction"), first or ()):
                 part = self.parts[name]
                 part.last_decision = dataclasses.replace(part.last_decision, command=float(command))
@@ -370,14 +377,22 @@ class PuttingAgent:
     def load_state_dict(self, state: dict) -> None:
         if state.get("version") != STATE_VERSION:
             raise ValueError(f"agent state version {state.get('version')!r}; this code reads {STATE_VERSION}")
+        parts = tuple(f"{name}." for name in self.parts)
+        for key, value in self.state_dict().items():  # the parts' JSON values: of the types this agent's have
+            if key.startswith(parts) and not isinstance(value, np.ndarray) and key in state:
+                persistence.check_json(key, state[key], persistence.schema_of(value))
         for name, part in self.parts.items():
             prefix = f"{name}."
             try:
                 part.load_state_dict({k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)})
             except (KeyError, ValueError) as error:
                 raise ValueError(f"learned {name} part does not fit preset {self.preset.name!r}: {error}") from None
-        self.rng.bit_generator.state = json.loads(state["rng_state"])
-        for name, corrector_state in json.loads(state["correctors"]).items():
+        rng_state = json.loads(state["rng_state"])
+        persistence.check_json("rng_state", rng_state, dict)
+        self.rng.bit_generator.state = rng_state
+        correctors = json.loads(state["correctors"])
+        persistence.check_json("correctors", correctors, {name: object for name in self.correctors})
+        for name, corrector_state in correctors.items():
             self.correctors[name].load_state(corrector_state)
         if self.planner is not None:
             planner = json.loads(state["planner"])

@@ -2,8 +2,8 @@
 
 The template `models/putting_green.xml` is loaded with `mujoco.MjSpec`, the
 heightfield is sized to the green, the ball and arm are placed at the start,
-and the heightfield's elevation data is filled from numpy (as dm_control's
-`locomotion/arenas/bowl.py` does) before compiling.
+and the heightfield's elevations (the green resampled and the cup carved) are
+handed to the spec as an in-memory asset file before compiling.
 """
 
 from __future__ import annotations
@@ -18,12 +18,18 @@ from scipy.ndimage import map_coordinates
 
 from putter.assets import SCENE_XML, STIMP_CALIBRATION
 from putter.contact_plane import TangentPlane
-from putter.rules import BALL_RADIUS_M, CUP_DEPTH_M, CUP_RADIUS_M
+from putter.greens import GreenError
+from putter.rules import BALL_RADIUS_M, CUP_DEPTH_M
 
 SWING_PIVOT_HEIGHT_M = 0.8
 BACKSWING_RAD = 0.15
 HFIELD_BASE_M = 0.1
 ROLL_CONTACTS = ("hfield", "tangent_plane")
+# The scene's grid at most: a 20 x 20 m green at 1 cm cells (2002 x 2002 vertices; the thesis's is 5 x 7 m).
+# Building it takes about SCENE_BYTES_PER_CELL bytes a cell at its peak (scripts/measure_scene_memory.py).
+MAX_SCENE_CELLS = 4_100_000
+SCENE_BYTES_PER_CELL = 64
+PHASES = ("stroke", "strike", "roll", "plane")  # of a putt, each stepped as Scene.enter sets it
 
 
 @dataclasses.dataclass(frozen=True)
@@ -155,6 +161,21 @@ class Scene:
         for geom in self.surface_geoms:
             model.geom_contype[geom] = model.geom_conaffinity[geom] = int(not on)
 
+    def enter(self, model: mujoco.MjModel, phase: str) -> None:
+        """Set `model`'s integrator, timestep and ball contact for one of a putt's PHASES: "stroke"
+        (the template's integrator and timestep), "strike" (the same integrator at the strike
+        timestep), "roll" (the roll integrator), all three on the heightfields, or "plane" (the
+        plane's integrator and timestep, the ball on the tangent plane)."""
+        integrator, timestep_s = {
+            "stroke": (self.stroke_integrator, self.timestep_s),
+            "strike": (self.stroke_integrator, self.strike_timestep_s),
+            "roll": (self.roll_integrator, self.timestep_s),
+            "plane": (self.plane_integrator, self.plane_timestep_s),
+        }[phase]
+        model.opt.integrator, model.opt.timestep = integrator, timestep_s
+        if self.plane is not None:
+            self.use_plane(model, phase == "plane")
+
     def ball_rest_height(self, xy) -> float:
         return float(self.green.height_at(np.asarray(xy, float))) + BALL_RADIUS_M
 
@@ -183,8 +204,20 @@ def _add_crossed_twin(spec: mujoco.MjSpec, green_geom, normalised: np.ndarray) -
     return _elevations_file(twin, "green_crossed.bin", np.ascontiguousarray(normalised.T[::-1, :]))
 
 
+def check_scene_size(green, cell_m: float) -> None:
+    """Raise GreenError (naming the green's sidecar and size_m) if its grid at `cell_m` has more than
+    MAX_SCENE_CELLS cells; computed from the sizes, before anything is allocated."""
+    columns, rows = (int(np.ceil(extent / cell_m)) + 2 for extent in green.size_m)
+    if columns * rows > MAX_SCENE_CELLS:
+        where = green.source if green.source is not None else f"<green {green.name!r}>"
+        raise GreenError(f"{where}: size_m: {green.size_m[0]:g} x {green.size_m[1]:g} m at {cell_m:g} m cells is "
+                         f"{columns * rows} scene cells, more than {MAX_SCENE_CELLS} (building it would take about "
+                         f"{columns * rows * SCENE_BYTES_PER_CELL / 2**30:.1f} GiB)")
+
+
 def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
     """Compile the putting scene for `green` (a putter.greens.Green)."""
+    check_scene_size(green, settings.cell_m)
     x_m, y_m = hole_aligned_axes(green, settings.cell_m)
     heights = resample_heights(green, x_m, y_m)
     plane = TangentPlane(heights.copy(), x_m, y_m) if settings.roll_contact == "tangent_plane" else None  # uncarved

@@ -1,17 +1,26 @@
-"""Shared fixtures: simulators on bundled and purpose-built flat greens."""
+"""Shared fixtures: simulators on bundled and purpose-built flat greens; a headless OpenGL backend."""
 
-import numpy as np
+import os
+import subprocess
+import sys
+
 import pytest
 
-from putter.greens import Green, load_green, resolve_green
+from putter.greens import load_green, resolve_green
+from putter.probes import flat_green
 from putter.sim import PuttSimulator
 
+__all__ = ["flat_green"]  # the tests import it from here
 
-def flat_green(*, size_m=(5.0, 7.0), start_m=(2.5, 1.0), hole_m=(2.5, 2.0), stimp_ft=10.0, name="test_flat"):
-    """A flat green with a 2 cm grid (the scene resamples to its own 1 cm cell)."""
-    n_cols, n_rows = (int(round(extent / 0.02)) + 1 for extent in size_m)
-    return Green(name=name, heights_m=np.zeros((n_rows, n_cols)), size_m=size_m, start_m=start_m,
-                 hole_m=hole_m, stimp_ft=stimp_ft)
+
+# Commands on flat_green()'s 1 m putt straight up the green (swing rad/s, direction deg)
+HOLED = (1.1, 90.0)
+SHORT = (0.5, 90.0)
+OFF_GREEN = (4.0, 85.0)  # 5 deg beside the cup: a ball this fast that hits the cup's far edge can jump and stop
+# misses that stay on the green: short, long, and wide on either side
+MISSES = (SHORT, (0.8, 90.0), (2.0, 90.0), (1.1, 80.0), (1.1, 101.0), (0.3, 60.0))
+# a miss, off the green, a hole-in-one (LAST, then FIRST), then misses until max_putts=4 truncates
+CONTRACT_ACTIONS = (SHORT, OFF_GREEN, HOLED, SHORT, SHORT, (0.3, 60.0), SHORT, SHORT)
 
 
 @pytest.fixture(scope="session")
@@ -29,3 +38,33 @@ def wide_flat_sim():
 @pytest.fixture(scope="session")
 def bundled_sims():
     return {name: PuttSimulator(load_green(resolve_green(name))) for name in ("flat", "single_hill")}
+
+
+GL_PROBE = ("import mujoco\n"
+            "model = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size=\"0.1\"/></worldbody></mujoco>')\n"
+            "data = mujoco.MjData(model)\n"
+            "with mujoco.Renderer(model, 8, 8) as renderer:\n"
+            "    renderer.update_scene(data)\n"
+            "    renderer.render()\n")
+
+
+@pytest.fixture(scope="session")
+def gl_backend() -> str:
+    """The first MUJOCO_GL backend that renders here (the environment's own, then egl, then osmesa).
+    MUJOCO_GL is read when mujoco is imported, so rendering tests run their code in a subprocess
+    (`run_rendering`); without a backend they skip."""
+    tried = [b for b in (os.environ.get("MUJOCO_GL"), "egl", "osmesa") if b]
+    for backend in dict.fromkeys(tried):
+        done = subprocess.run([sys.executable, "-c", GL_PROBE], env={**os.environ, "MUJOCO_GL": backend},
+                              capture_output=True, timeout=120)
+        if done.returncode == 0:
+            return backend
+    pytest.skip(f"no OpenGL backend renders here (tried MUJOCO_GL={', '.join(dict.fromkeys(tried))})")
+
+
+def run_rendering(backend: str, code: str, *args: str) -> str:
+    """Run `code` in a fresh interpreter with MUJOCO_GL=backend from the repository root; its stdout."""
+    done = subprocess.run([sys.executable, "-c", code, *args], env={**os.environ, "MUJOCO_GL": backend},
+                          capture_output=True, text=True, timeout=300, cwd=os.path.dirname(os.path.dirname(__file__)))
+    assert done.returncode == 0, done.stderr[-3000:]
+    return done.stdout
