@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import sys
 from pathlib import Path
 
 from putter.argument_types import non_negative_int, positive_int
+from putter.workers import BACKENDS
 
 USAGE_ERROR_EXIT = 2
 
@@ -135,6 +137,13 @@ def _cmd_train(args) -> None:
     print(f"results: {out}")
 
 
+def _check_backend(args) -> None:
+    if args.address is not None and args.backend != "ray":
+        raise UsageError("--address: needs --backend ray")
+    if args.backend == "ray" and importlib.util.find_spec("ray") is None:
+        raise UsageError("--backend ray: ray is not installed; pip install 'putter[ray]'")
+
+
 def _cmd_experiment(args) -> None:
     from putter.experiment_cli import run_experiment_command
     from putter.experiments import EXPERIMENTS
@@ -145,6 +154,7 @@ def _cmd_experiment(args) -> None:
         for flag, value in (("--episodes", args.episodes), ("--rerun", args.rerun)):
             if value is not None:
                 raise UsageError(f"{flag}: generalize plays one episode per held-out green and records none")
+    _check_backend(args)
     out = _writable_path("--out", args.out)
     if args.rerun is not None:
         from putter.recording import check_rrd_path
@@ -211,6 +221,11 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--runs", type=positive_int, required=True,
                             help="runs, one random green each (generalize: held-out greens)")
     experiment.add_argument("--workers", type=positive_int, default=1, help="worker processes (default 1)")
+    experiment.add_argument("--backend", choices=BACKENDS, default="local",
+                            help="local: worker processes on this machine (default); ray: Ray tasks, on a local "
+                            "Ray instance of --workers CPUs or on the cluster at --address (pip install 'putter[ray]')")
+    experiment.add_argument("--address", default=None,
+                            help="with --backend ray: the Ray cluster's address (ray start --head prints it)")
     experiment.add_argument("--out", required=True,
                             help="results directory; re-running the same command resumes, another is refused")
     experiment.add_argument("--preset", default=None, help="override the experiment's preset")

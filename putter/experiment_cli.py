@@ -16,8 +16,8 @@ from putter.run_dirs import (check_output_file, file_sha256, green_inputs, owned
 # The settings that may differ when a directory is resumed; every other one shapes its rows, and
 # another value would mix two experiments. More runs add rows; the seeds are the rows' keys; the
 # same preset read from another path is compared by its content (inputs.preset).
-FREE_SETTINGS = ("runs", "workers", "first_seed", "rerun_path", "rerun_every", "preset.source")
-GENERALIZE_FREE_SETTINGS = ("heldout", "workers", "preset.source")
+FREE_SETTINGS = ("runs", "workers", "backend", "address", "first_seed", "rerun_path", "rerun_every", "preset.source")
+GENERALIZE_FREE_SETTINGS = ("heldout", "workers", "backend", "address", "preset.source")
 
 
 def _progress(total: int):
@@ -57,11 +57,13 @@ def _run_generalize(args, experiment, out: Path) -> None:
     preset = load_preset(preset_name)  # a bad preset fails before any run
     max_putts = args.max_putts or experiment.max_putts
     config = run_config(f"experiment {experiment.name}", {
-        "heldout": args.runs, "workers": args.workers, "train_greens": experiment.train_greens,
+        "heldout": args.runs, "workers": args.workers, "backend": args.backend, "address": args.address,
+        "train_greens": experiment.train_greens,
         "agent_seed": args.first_seed, "max_putts": max_putts, "preset": preset.to_dict()}, _inputs(experiment, preset))
     with owned_run_directory(out, config, free=GENERALIZE_FREE_SETTINGS):
         write_run_config(out, config)
         table = run_generalize(preset_name=preset_name, heldout=args.runs, workers=args.workers, out=out,
+                               backend=args.backend, address=args.address,
                                train_greens=experiment.train_greens, max_putts=max_putts, seed=args.first_seed)
     print(experiment.title)
     print(format_bins(table))
@@ -78,7 +80,8 @@ def run_experiment_command(args, out: Path) -> None:
                "max_putts": args.max_putts or experiment.max_putts, "rerun_path": args.rerun,
                "rerun_every": args.rerun_every or 1}
     config = run_config(f"experiment {experiment.name}", {
-        "runs": args.runs, "workers": args.workers, "first_seed": args.first_seed, "episodes": options["episodes"],
+        "runs": args.runs, "workers": args.workers, "backend": args.backend, "address": args.address,
+        "first_seed": args.first_seed, "episodes": options["episodes"],
         "max_putts": options["max_putts"], "rerun_path": args.rerun, "rerun_every": options["rerun_every"],
         "preset": preset.to_dict()}, _inputs(experiment, preset))
     with owned_run_directory(out, config, free=FREE_SETTINGS):
@@ -95,6 +98,7 @@ def _run_variants(args, experiment, out: Path, preset_name: str, options: dict) 
         target = out / variant if variant else out
         bar = _progress(args.runs)
         rows = run_experiment(experiment, runs=args.runs, workers=args.workers, out=target,
+                              backend=args.backend, address=args.address,
                               first_seed=args.first_seed, on_row=(lambda _row: bar.update(1)) if bar else None,
                               **(options | {"variant": variant} | variant_options))
         if bar:

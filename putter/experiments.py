@@ -24,7 +24,7 @@ from putter.green_maker import draw_green, make_random_green
 from putter.greens import load_green, resolve_green
 from putter.sim import PuttSimulator
 from putter.training import make_agent, make_env, run_training
-from putter.workers import worker_pool
+from putter.workers import backend_pool
 
 RUN_COLUMNS = ("seed", "first_episode_putts", "total_putts", "holed_in_episode", "putts_before_first_hole",
                "putts_per_episode", "putt_length_m", "stimp_ft", "hill_height", "seconds")
@@ -180,9 +180,10 @@ def finished_seeds(csv_path: Path) -> set[int]:
 
 
 def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path, first_seed: int = 0,
-                   on_row=None, **run_options) -> list[dict]:
+                   on_row=None, backend: str = "local", address: str | None = None, **run_options) -> list[dict]:
     """Run seeds first_seed .. first_seed+runs-1 that `out/runs.csv` lacks, appending rows as they
-    finish; a signal stops the workers at once and keeps the rows written (putter.workers)."""
+    finish, in this process, in `workers` processes, or as Ray tasks (backend "ray", on the cluster at
+    `address`); a signal stops the workers at once and keeps the rows written (putter.workers)."""
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
     done = finished_seeds(csv_path)
@@ -193,12 +194,12 @@ def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path
             if on_row is not None:
                 on_row(row)
 
-        if workers <= 1:
+        if workers <= 1 and backend == "local":
             for seed in todo:
                 keep(run_one(experiment, seed, **run_options))
         else:
-            with worker_pool(workers, functools.partial(run_one, experiment, **run_options),
-                             [(seed,) for seed in todo]) as futures:
+            with backend_pool(backend, workers, functools.partial(run_one, experiment, **run_options),
+                              [(seed,) for seed in todo], address=address) as futures:
                 for future in as_completed(futures):
                     keep(future.result())
     rows = [r for r in read_runs(csv_path) if first_seed <= int(r["seed"]) < first_seed + runs]

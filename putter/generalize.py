@@ -24,7 +24,7 @@ from putter.green_maker import make_random_green
 from putter.rules import FOOT_M
 from putter.sim import PuttSimulator
 from putter.training import make_agent
-from putter.workers import worker_pool
+from putter.workers import backend_pool
 
 TRAIN_SEED_BASE = 10_000
 HELDOUT_SEED_BASE = 20_000
@@ -99,7 +99,7 @@ def summarise_bins(rows: list[dict]) -> list[dict]:
 
 
 def run_generalize(*, preset_name: str, heldout: int, workers: int, out: Path, train_greens: int,
-                   max_putts: int, seed: int = 0) -> list[dict]:
+                   max_putts: int, seed: int = 0, backend: str = "local", address: str | None = None) -> list[dict]:
     out.mkdir(parents=True, exist_ok=True)
     trained = out / "trained.npz"
     if not trained.exists():
@@ -111,11 +111,11 @@ def run_generalize(*, preset_name: str, heldout: int, workers: int, out: Path, t
     todo = [j for j in range(heldout) if j not in done]
     with appending_rows(csv_path, HELDOUT_COLUMNS) as keep:
         jobs = [(preset_name, trained, j, max_putts, seed) for j in todo]
-        if workers <= 1:
+        if workers <= 1 and backend == "local":
             for job in jobs:
                 keep(evaluate(*job))
         else:
-            with worker_pool(workers, evaluate, jobs) as futures:
+            with backend_pool(backend, workers, evaluate, jobs, address=address) as futures:
                 for future in futures:  # in held-out order, each written once it and those before it are done
                     keep(future.result())
     rows = [r for r in read_runs(csv_path) if int(r["seed"]) < heldout]

@@ -90,3 +90,20 @@ def worker_pool(workers: int, function, jobs: list[tuple]):
                 process.join()
         raise
     pool.shutdown()
+
+
+BACKENDS = ("local", "ray")  # worker processes on this machine; Ray tasks (putter.ray_pool)
+
+
+@contextlib.contextmanager
+def backend_pool(backend: str, workers: int, function, jobs: list[tuple], *, address: str | None = None):
+    """worker_pool, or putter.ray_pool.ray_pool for backend "ray" (on the cluster at `address`, or
+    on a local Ray instance): the same futures, and the same stop on a signal."""
+    if backend == "ray":
+        from putter.ray_pool import ray_pool
+
+        with ray_pool(workers, function, jobs, address=address) as futures:
+            yield futures
+    else:
+        with worker_pool(workers, function, jobs) as futures:
+            yield futures
