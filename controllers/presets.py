@@ -194,6 +194,18 @@ def _take(table: dict, cls, where: str, prefix: str, converters: dict | None = N
     return cls(**values)
 
 
+def load_table(path: Path, cls):
+    """A TOML file as dataclass `cls`, with the presets' checks (unknown, missing, mistyped and out-of-range
+    fields): PresetError names the file and the field."""
+    try:
+        table = tomllib.loads(Path(path).read_text())
+    except OSError as error:
+        raise PresetError(f"{path}: cannot read: {error.strerror or error}") from None
+    except tomllib.TOMLDecodeError as error:
+        raise PresetError(f"{path}: toml: {error}") from None
+    return _take(table, cls, str(path), "")
+
+
 def load_preset(name_or_path: str | Path) -> Preset:
     """Load and validate a preset by bundled name or path."""
     path = Path(name_or_path)

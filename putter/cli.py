@@ -136,6 +136,17 @@ def _cmd_train(args) -> None:
     print(f"results: {out}")
 
 
+def _methods(experiment, text: str) -> list[str]:
+    """The baselines' methods named in comma-separated `text`, in the table's order."""
+    if experiment.name != "baselines":
+        raise UsageError(f"--methods: only baselines has methods to pick, not {experiment.name}")
+    names = [name.strip() for name in text.split(",")]
+    unknown = next((name for name in names if name not in experiment.variants), None)
+    if unknown is not None:
+        raise UsageError(f"--methods: {unknown!r} is not one of {', '.join(experiment.variants)}")
+    return [name for name in experiment.variants if name in names]
+
+
 def _cmd_experiment(args) -> None:
     from putter.experiment_cli import run_experiment_command
     from putter.experiments import EXPERIMENTS
@@ -146,6 +157,8 @@ def _cmd_experiment(args) -> None:
         for flag, value in (("--episodes", args.episodes), ("--rerun", args.rerun)):
             if value is not None:
                 raise UsageError(f"{flag}: generalize plays one episode per held-out green and records none")
+    if args.methods is not None:
+        args.methods = _methods(EXPERIMENTS[args.name], args.methods)
     out = _writable_path("--out", args.out)
     if args.rerun is not None:
         from putter.recording import check_rrd_path
@@ -219,6 +232,9 @@ def build_parser() -> argparse.ArgumentParser:
                             help="putts per episode at most (default: the experiment's)")
     experiment.add_argument("--first-seed", type=non_negative_int, default=0,
                             help="runs use seeds FIRST_SEED, FIRST_SEED+1, ... (generalize: the agent's seed)")
+    experiment.add_argument("--methods", default=None, metavar="NAME,...",
+                            help="baselines only: which methods, comma-separated, from integrated, golfer, nelder_mead, "
+                            "cma_es, bayes_opt, fql (default: all)")
     add_recording_arguments(experiment, streams=False)
     experiment.set_defaults(func=_cmd_experiment)
 

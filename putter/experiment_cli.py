@@ -8,6 +8,7 @@ from pathlib import Path
 from controllers.presets import load_preset
 from putter import figures
 from putter.experiments import EXPERIMENTS, format_table, make_figures, run_experiment, summarise, write_summary
+from putter.peers import peer_config_dict
 from putter.run_dirs import claim_run_directory
 
 # The settings that shape a directory's rows: re-running there with others would mix two experiments.
@@ -23,14 +24,15 @@ def _progress(total: int):
     return tqdm(total=total, unit="run", leave=False)
 
 
-def format_baselines(summaries: dict) -> str:
-    """Putts to the first hole-in-one per method, on the same random greens."""
-    lines = [f"{'method':14s}{'runs':>6s}{'holed':>7s}{'min':>6s}{'median':>8s}{'mean':>8s}{'max':>6s}"]
+def format_baselines(summaries: dict, seconds: dict) -> str:
+    """Putts to the first hole-in-one per method, on the same random greens, and each method's seconds
+    (the sum of its runs' own times)."""
+    lines = [f"{'method':14s}{'runs':>6s}{'holed':>7s}{'min':>6s}{'median':>8s}{'mean':>8s}{'max':>6s}{'seconds':>9s}"]
     for name, summary in summaries.items():
         ours = summary["ours"]
         holed = ours["runs"] - ours["never_holed"]
         lines.append(f"{name:14s}{ours['runs']:6d}{holed:7d}{ours['min']:6d}{ours['median']:8.1f}"
-                     f"{ours['mean']:8.2f}{ours['max']:6d}")
+                     f"{ours['mean']:8.2f}{ours['max']:6d}{seconds[name]:9.1f}")
     return "\n".join(lines) + "\n(putts in the first episode; a run that never holed counts its putt budget)"
 
 
@@ -65,9 +67,15 @@ def run_experiment_command(args, out: Path) -> None:
                               "first_seed": args.first_seed, **options, "preset": preset.to_dict()},
                         fixed=FIXED_SETTINGS, ignore=("preset.source",), unknown_if_none=UNKNOWN_IF_NONE)
 
-    summaries = {}
-    for variant, variant_options in (experiment.variants or {"": {}}).items():
+    summaries, seconds = {}, {}
+    variants = experiment.variants or {"": {}}
+    chosen = getattr(args, "methods", None) or list(variants)
+    peers = {v: peer_config_dict(v) for v in chosen if "method" in variants[v]}  # a bad file fails before any run
+    for variant in chosen:
+        variant_options = variants[variant]
         target = out / variant if variant else out
+        if variant in peers:  # its resolved hyper-parameters beside its runs
+            claim_run_directory(target, {"method": variant, "config": peers[variant]}, fixed=("method", "config"))
         bar = _progress(args.runs)
         rows = run_experiment(experiment, runs=args.runs, workers=args.workers, out=target,
                               first_seed=args.first_seed, on_row=(lambda _row: bar.update(1)) if bar else None,
@@ -76,12 +84,13 @@ def run_experiment_command(args, out: Path) -> None:
             bar.close()
         summaries[variant] = write_summary(target, experiment, rows,
                                            preset_name=variant_options.get("preset_name", preset_name))
+        seconds[variant] = sum(float(row["seconds"]) for row in rows)
         if not variant:
             make_figures(experiment, rows, target, preset_name=args.preset, max_putts=args.max_putts)
         print(format_table(experiment, summarise(rows)) if not variant
               else f"{variant}: first-episode putts {summarise(rows)}")
     if experiment.name == "baselines":
-        print(format_baselines(summaries))
+        print(format_baselines(summaries, seconds))
     if experiment.pretrain_greens:
         figures.putts_per_episode({v.replace("_", " ") + " data": s["mean_putts_per_episode"]
                                    for v, s in summaries.items()}, out / "transfer_curve.png",

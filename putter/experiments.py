@@ -21,6 +21,7 @@ import numpy as np
 from controllers.presets import load_preset
 from putter.green_maker import draw_green, make_random_green
 from putter.greens import load_green, resolve_green
+from putter.peers import PEERS, peer_row
 from putter.sim import PuttSimulator
 from putter.training import make_agent, make_env, run_training
 
@@ -56,9 +57,9 @@ EXPERIMENTS = {
                            pretrain_greens=2, green="two_hills_curved",
                            thesis={"with_learned_data": 18, "without_best": 872},
                            variants={"with_learned": {"learned": True}, "without_learned": {"learned": False}}),
-    "baselines": Experiment("baselines", "tuned", "Baselines: Nelder-Mead and plain FQL beside the integrated agent",
-                            episodes=1, max_putts=300,
-                            variants={"integrated": {}, "nelder_mead": {"method": "nelder_mead"},
+    "baselines": Experiment("baselines", "tuned", "Baselines: the peers a user would try, beside the integrated agent",
+                            episodes=1, max_putts=150,
+                            variants={"integrated": {}, **{name: {"method": name} for name in PEERS},
                                       "fql": {"preset_name": "thesis_fql30"}}),
     "generalize": Experiment("generalize", "tuned", "Generalisation: one agent, held-out greens, by putt length",
                              max_putts=100, train_greens=50),
@@ -111,8 +112,8 @@ def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None
             _, agent, _ = train_on(random_green_for(seed, index), preset, seed, episodes=1, max_putts=max_putts,
                                    agent=agent)
     green = load_green(resolve_green(experiment.green)) if experiment.green else random_green_for(seed)
-    if method == "nelder_mead":
-        return nelder_mead_row(seed, green, preset, max_putts=max_putts, started=start)
+    if method in PEERS:
+        return peer_row(method, seed, green, preset, max_putts=max_putts, started=start)
     if rerun_path is None:
         result, _, env = train_on(green, preset, seed, episodes=episodes, max_putts=max_putts, agent=agent)
     else:
@@ -136,19 +137,6 @@ def read_runs(csv_path: Path) -> list[dict]:
         return []
     with open(csv_path, newline="") as f:
         return [row for row in csv.DictReader(f) if None not in row and None not in row.values() and row["seconds"]]
-
-
-def nelder_mead_row(seed: int, green, preset, *, max_putts: int, started: float) -> dict:
-    """A runs.csv row for the Nelder-Mead baseline (one 'episode': putts until holed)."""
-    from putter.baselines import nelder_mead_putts
-    from putter.observations import observe
-
-    putts, holed = nelder_mead_putts(PuttSimulator(green), preset, max_putts=max_putts)
-    states = observe(green)
-    return {"seed": seed, "first_episode_putts": putts, "total_putts": putts, "holed_in_episode": 1 if holed else "",
-            "putts_before_first_hole": putts if holed else "", "putts_per_episode": str(putts),
-            "putt_length_m": round(green.putt_length_m, 4), "stimp_ft": round(green.stimp_ft, 3),
-            "hill_height": round(float(states[2]), 4), "seconds": round(time.perf_counter() - started, 2)}
 
 
 def finished_seeds(csv_path: Path) -> set[int]:

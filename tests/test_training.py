@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 from controllers.presets import load_preset
@@ -135,14 +136,16 @@ def test_experiment_records_one_rrd_per_run(tmp_path):
 
 
 def test_nelder_mead_baseline_holes_a_short_straight_putt():
-    from putter.baselines import nelder_mead_putts
+    from putter.peers import play_peer
     from putter.sim import PuttSimulator
 
-    putts, holed = nelder_mead_putts(PuttSimulator(flat_green(hole_m=(2.3, 2.5))), load_preset("tuned"),
-                                     max_putts=60)
+    def play(max_putts):
+        return play_peer("nelder_mead", PuttSimulator(flat_green(hole_m=(2.3, 2.5))), load_preset("tuned"),
+                         max_putts=max_putts, rng=np.random.default_rng(0))
+
+    putts, holed = play(60)
     assert holed and putts <= 60
-    assert nelder_mead_putts(PuttSimulator(flat_green(hole_m=(2.3, 2.5))), load_preset("tuned"),
-                             max_putts=1) == (1, False)
+    assert play(1) == (1, False)
 
 
 def test_generalize_measures_held_out_greens_by_putt_length(tmp_path):
