@@ -32,9 +32,9 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from putter.assets import GREENS_DIR
 from putter.rules import BALL_DIAMETER_M, CUP_RADIUS_M
 
-GREENS_DIR = Path(__file__).resolve().parents[1] / "models" / "greens"
 
 # The hole is carved into the heightfield: keep the cup this far clear of the edge.
 HOLE_EDGE_MARGIN_M = 0.05
@@ -354,3 +354,8 @@ def resolve_green(name_or_path: str) -> Path:
     if path.suffix == ".toml" and path.is_file():
         return path
     raise _error(name_or_path, "green", f"neither a bundled green ({', '.join(bundled)}) nor an existing .toml file")
+
+
+def as_green(green: "Green | str | Path") -> Green:
+    """`green` itself, or the green a bundled name or a sidecar path names."""
+    return green if isinstance(green, Green) else load_green(resolve_green(str(green)))
