@@ -136,6 +136,15 @@ def _cmd_train(args) -> None:
     print(f"results: {out}")
 
 
+def _grid(text: str):
+    from putter.oracle import parse_grid
+
+    try:
+        return parse_grid(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error).removeprefix("--grid: ")) from None
+
+
 def _methods(experiment, text: str) -> list[str]:
     """The baselines' methods named in comma-separated `text`, in the table's order."""
     if experiment.name != "baselines":
@@ -159,6 +168,13 @@ def _cmd_experiment(args) -> None:
                 raise UsageError(f"{flag}: generalize plays one episode per held-out green and records none")
     if args.methods is not None:
         args.methods = _methods(EXPERIMENTS[args.name], args.methods)
+    if args.grid is not None and args.name != "oracle":
+        raise UsageError(f"--grid: only oracle searches a grid, not {args.name}")
+    if args.name == "oracle":
+        for flag, value in (("--episodes", args.episodes), ("--rerun", args.rerun)):
+            if value is not None:
+                raise UsageError(f"{flag}: oracle searches each green with the simulator; it plays no episodes "
+                                 "and records none")
     out = _writable_path("--out", args.out)
     if args.rerun is not None:
         from putter.recording import check_rrd_path
@@ -219,7 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     experiment = sub.add_parser("experiment", help="run one of the thesis's experiments, or ours beyond it, "
                                 "over many seeds")
-    experiment.add_argument("name", help="table4, table5, table6, one_by_one, transfer, baselines or generalize")
+    experiment.add_argument("name", help="table4, table5, table6, one_by_one, transfer, baselines, generalize or oracle")
     experiment.add_argument("--runs", type=positive_int, required=True,
                             help="runs, one random green each (generalize: held-out greens)")
     experiment.add_argument("--workers", type=positive_int, default=1, help="worker processes (default 1)")
@@ -235,6 +251,8 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--methods", default=None, metavar="NAME,...",
                             help="baselines only: which methods, comma-separated, from integrated, golfer, nelder_mead, "
                             "cma_es, bayes_opt, fql (default: all)")
+    experiment.add_argument("--grid", type=_grid, default=None, metavar="SWINGxYAW",
+                            help="oracle only: the coarse grid's points around the prior command (default 9x13)")
     add_recording_arguments(experiment, streams=False)
     experiment.set_defaults(func=_cmd_experiment)
 

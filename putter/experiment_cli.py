@@ -58,6 +58,10 @@ def run_experiment_command(args, out: Path) -> None:
     experiment = EXPERIMENTS[args.name]
     if experiment.train_greens:
         return _run_generalize(args, experiment, out)
+    if experiment.name == "oracle":
+        from putter.oracle import run_oracle_command
+
+        return run_oracle_command(args, experiment, out)
     preset_name = args.preset or experiment.preset
     preset = load_preset(preset_name)  # a bad preset fails before any run
     options = {"preset_name": args.preset, "episodes": args.episodes or experiment.episodes,

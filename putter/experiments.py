@@ -27,6 +27,9 @@ from putter.training import make_agent, make_env, run_training
 
 RUN_COLUMNS = ("seed", "first_episode_putts", "total_putts", "holed_in_episode", "putts_before_first_hole",
                "putts_per_episode", "putt_length_m", "stimp_ft", "hill_height", "seconds")
+ORACLE_COLUMNS = ("seed", "holeable", "swing_radps", "yaw_deg", "swing_window_radps", "yaw_window_deg",
+                  "prior_swing_radps", "prior_yaw_deg", "simulated_putts", "putt_length_m", "stimp_ft",
+                  "hill_height", "seconds")  # putter.oracle's rows
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,6 +46,7 @@ class Experiment:
     green: str | None = None  # a fixed measured green instead of a random one
     variants: dict = dataclasses.field(default_factory=dict)  # name -> run_one options, each into out/NAME
     train_greens: int = 0  # generalize: random greens the one agent trains on before the held-out ones
+    columns: tuple[str, ...] = RUN_COLUMNS  # of runs.csv
 
 
 EXPERIMENTS = {
@@ -63,6 +67,8 @@ EXPERIMENTS = {
                                       "fql": {"preset_name": "thesis_fql30"}}),
     "generalize": Experiment("generalize", "tuned", "Generalisation: one agent, held-out greens, by putt length",
                              max_putts=100, train_greens=50),
+    "oracle": Experiment("oracle", "tuned", "Oracle: is each green holeable, the best command and its holing window",
+                         episodes=1, max_putts=150, columns=ORACLE_COLUMNS),
 }
 
 
@@ -99,9 +105,13 @@ def run_recording_path(rerun_path: str | Path, seed: int, variant: str = "") -> 
 
 def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None, learned: bool = True,
             episodes: int | None = None, max_putts: int | None = None, rerun_path: str | None = None,
-            rerun_every: int = 1, method: str = "agent", variant: str = "") -> dict:
+            rerun_every: int = 1, method: str = "agent", variant: str = "", grid=None) -> dict:
     """One run; returns its runs.csv row. With `rerun_path` the measured training is recorded to its
     own file (run_recording_path), one putt in `rerun_every` plus every hole-in-one."""
+    if method == "oracle":
+        from putter.oracle import oracle_row
+
+        return oracle_row(seed, preset_name or experiment.preset, grid)
     start = time.perf_counter()
     preset = load_preset(preset_name or experiment.preset)
     episodes = episodes or experiment.episodes
@@ -155,7 +165,7 @@ def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path
         with open(csv_path, "a") as f:
             f.write("\n")  # end a line cut short by a kill; read_runs ignores it
     with open(csv_path, "a", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=RUN_COLUMNS)
+        writer = csv.DictWriter(f, fieldnames=experiment.columns)
         if new_file:
             writer.writeheader()
             f.flush()

@@ -21,27 +21,19 @@ narrower than its finest step). Every green draws from its seed as in the other 
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import json
-import multiprocessing
 import statistics
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
 
 from controllers.presets import load_preset
-from putter.experiments import finished_seeds, hilliest_first, random_green_for, read_runs
+from putter.experiments import random_green_for
 from putter.observations import observe
 from putter.peers.budget import PuttBudget
 from putter.sim import PuttSimulator
-
-ORACLE_COLUMNS = ("seed", "holeable", "swing_radps", "yaw_deg", "swing_window_radps", "yaw_window_deg",
-                  "prior_swing_radps", "prior_yaw_deg", "simulated_putts", "putt_length_m", "stimp_ft",
-                  "hill_height", "seconds")
-
 
 @dataclasses.dataclass(frozen=True)
 class Grid:
@@ -167,3 +159,62 @@ def oracle_row(seed: int, preset_name: str, grid: Grid) -> dict:
             "prior_swing_radps": round(budget.prior[0], 4), "prior_yaw_deg": round(budget.prior[1], 4),
             "putt_length_m": round(green.putt_length_m, 4), "stimp_ft": round(green.stimp_ft, 3),
             "hill_height": round(float(observe(green)[2]), 4), "seconds": round(time.perf_counter() - started, 2)}
+
+
+def summarise_oracle(rows: list[dict], *, max_putts: int) -> dict:
+    """Holeable greens, the windows' spread, the best command against the prior, and the upper bound in
+    the baselines' terms: one putt on a holeable green, the budget on any other."""
+    holeable = [r for r in rows if r["holeable"] == "1"]
+
+    def spread(values):
+        return {"min": min(values), "median": statistics.median(values), "max": max(values)} if values else None
+
+    putts = [1 if r["holeable"] == "1" else max_putts for r in rows]
+    return {"greens": len(rows), "holeable": len(holeable),
+            "swing_window_radps": spread([float(r["swing_window_radps"]) for r in holeable]),
+            "yaw_window_deg": spread([float(r["yaw_window_deg"]) for r in holeable]),
+            "best_over_prior_swing": spread([round(float(r["swing_radps"]) / float(r["prior_swing_radps"]), 3)
+                                             for r in holeable]),
+            "best_minus_prior_yaw_deg": spread([round(float(r["yaw_deg"]) - float(r["prior_yaw_deg"]), 3)
+                                                for r in holeable]),
+            "simulated_putts_mean": round(statistics.fmean(int(r["simulated_putts"]) for r in rows), 1),
+            "seconds": round(sum(float(r["seconds"]) for r in rows), 1),
+            "upper_bound": {"runs": len(rows), "never_holed": len(rows) - len(holeable), "min": min(putts),
+                            "median": statistics.median(putts), "mean": round(statistics.fmean(putts), 2),
+                            "max": max(putts)}}
+
+
+def format_oracle(summary: dict) -> str:
+    from putter.experiment_cli import format_baselines
+
+    lines = [f"holeable: {summary['holeable']} of {summary['greens']} greens "
+             f"({summary['simulated_putts_mean']} simulated putts a green)"]
+    for key, label in (("swing_window_radps", "swing window, rad/s"), ("yaw_window_deg", "yaw window, deg"),
+                       ("best_over_prior_swing", "best swing / prior"), ("best_minus_prior_yaw_deg", "best yaw - prior, deg")):
+        spread = summary[key]
+        if spread is not None:
+            lines.append(f"{label:24s} min {spread['min']:8.4g}  median {spread['median']:8.4g}  max {spread['max']:8.4g}")
+    lines.append(format_baselines({"oracle": {"ours": summary["upper_bound"]}}, {"oracle": summary["seconds"]}))
+    return "\n".join(lines)
+
+
+def run_oracle_command(args, experiment, out: Path) -> None:
+    """`putter experiment oracle`: runs.csv (one row a green, resumable), summary.json, the table."""
+    from putter.experiments import run_experiment
+    from putter.run_dirs import claim_run_directory
+
+    grid = args.grid or Grid()
+    preset_name = args.preset or experiment.preset
+    preset = load_preset(preset_name)  # a bad preset fails before any run
+    max_putts = args.max_putts or experiment.max_putts
+    claim_run_directory(out, {"experiment": experiment.name, "runs": args.runs, "first_seed": args.first_seed,
+                              "grid": dataclasses.asdict(grid), "max_putts": max_putts, "preset": preset.to_dict()},
+                        fixed=("experiment", "grid", "preset"), ignore=("preset.source",))
+    rows = run_experiment(experiment, runs=args.runs, workers=args.workers, out=out, first_seed=args.first_seed,
+                          method="oracle", grid=grid, preset_name=preset_name)
+    summary = summarise_oracle(rows, max_putts=max_putts)
+    (out / "summary.json").write_text(json.dumps({"experiment": experiment.name, "preset": preset_name,
+                                                  "grid": dataclasses.asdict(grid), **summary}, indent=2) + "\n")
+    print(experiment.title)
+    print(format_oracle(summary))
+    print(f"results: {out}")
