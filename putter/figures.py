@@ -76,3 +76,28 @@ def green_top_view(green, trajectories: list[np.ndarray], path: Path, *, title: 
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def holing_windows(maps: list[dict], path: Path, *, title: str) -> Path:
+    """Hole (black) or miss (coloured by the miss distance) over (swing, yaw) for a few greens; each map:
+    swings, yaws, miss_m [yaw, swing], best (swing, yaw) and a label."""
+    from matplotlib.colors import LogNorm
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(maps), figsize=(4.2 * len(maps), 4.2), squeeze=False)
+    for ax, m in zip(axes[0], maps):
+        miss = np.ma.masked_equal(m["miss_m"], 0.0)
+        extent = (m["swings"][0], m["swings"][-1], m["yaws"][0], m["yaws"][-1])
+        ax.set_facecolor("black")  # the holed cells (masked)
+        image = ax.imshow(miss, origin="lower", extent=extent, aspect="auto", cmap="viridis",
+                          norm=LogNorm(vmin=0.02, vmax=max(float(miss.max()), 0.05)), interpolation="nearest")
+        ax.plot(*m["best"], marker="*", color="tab:red", markersize=10, linestyle="none", label="best")
+        ax.set_xlabel("swing (rad/s)")
+        ax.set_ylabel("yaw (deg)")
+        ax.set_title(m["label"], fontsize=9)
+        ax.legend(loc="upper right", fontsize=7)
+    fig.colorbar(image, ax=axes[0].tolist(), label="miss distance (m); black: holed", shrink=0.8)
+    fig.suptitle(title, y=1.04)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path

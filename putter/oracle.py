@@ -218,3 +218,15 @@ def run_oracle_command(args, experiment, out: Path) -> None:
     print(experiment.title)
     print(format_oracle(summary))
     print(f"results: {out}")
+
+
+def window_map(seed: int, centre: tuple[float, float], *, swing_span_radps: float, yaw_span_deg: float,
+               points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(swings, yaws, miss_m[yaw, swing]) over a points x points grid around `centre` on seed's green:
+    miss 0 where the putt holed, else the baselines' objective (putter.peers.budget)."""
+    simulator = PuttSimulator(random_green_for(seed))
+    budget = PuttBudget(simulator, load_preset("tuned"), max_putts=0)
+    swings = centre[0] + swing_span_radps * np.linspace(-1, 1, points)
+    yaws = centre[1] + yaw_span_deg * np.linspace(-1, 1, points)
+    look = _Search(simulator, budget)
+    return swings, yaws, np.array([[look.miss_m(s, y) for s in swings] for y in yaws])
