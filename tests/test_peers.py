@@ -15,7 +15,7 @@ from putter.sim import PuttSimulator
 from tests.conftest import flat_green
 
 EASY = {"hole_m": (2.3, 2.5)}  # a 1.5 m putt on a flat green, a little left of straight up
-# putts within which each method holes EASY; measured 2, 2, 2-6 and 9 on seeds 0-2
+# putts within which each method holes EASY (measured: 2, 2, 2-6 and 9 on seeds 0-2)
 EASY_BUDGET = {"golfer": 10, "nelder_mead": 30, "cma_es": 40, "bayes_opt": 40}
 
 
