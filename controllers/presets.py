@@ -201,16 +201,18 @@ def _take(table: dict, cls, where: str, prefix: str, converters: dict | None = N
     return cls(**values)
 
 
+def read_table(path: Path) -> dict:
+    """The TOML file's table; PresetError names the file."""
+    try:
+        return read_toml(path)
+    except TomlFileError as error:
+        raise PresetError(f"{path}: {error}") from None
+
+
 def load_table(path: Path, cls):
     """A TOML file as dataclass `cls`, with the presets' checks (unknown, missing, mistyped and out-of-range
     fields): PresetError names the file and the field."""
-    try:
-        table = tomllib.loads(Path(path).read_text())
-    except OSError as error:
-        raise PresetError(f"{path}: cannot read: {error.strerror or error}") from None
-    except tomllib.TOMLDecodeError as error:
-        raise PresetError(f"{path}: toml: {error}") from None
-    return _take(table, cls, str(path), "")
+    return _take(read_table(path), cls, str(path), "")
 
 
 def load_preset(name_or_path: str | Path) -> Preset:
@@ -222,10 +224,7 @@ def load_preset(name_or_path: str | Path) -> Preset:
         bundled = ", ".join(sorted(p.stem for p in PRESETS_DIR.glob("*.toml")))
         raise PresetError(f"{name_or_path}: preset: neither a bundled preset ({bundled}) nor an existing .toml file")
     where = str(path)
-    try:
-        table = read_toml(path)
-    except TomlFileError as error:
-        raise PresetError(f"{where}: {error}") from None
+    table = read_table(path)
 
     def numbers(value, field, *, count=None):
         if not isinstance(value, list) or not value or not all(_number(v) and math.isfinite(v) for v in value):

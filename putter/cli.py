@@ -30,10 +30,11 @@ def _user_errors() -> tuple[type[BaseException], ...]:
     from putter.greens import GreenError
     from putter.recording import RecordingError
     from putter.run_dirs import RunDirectoryError
+    from putter.peers import MissingLibraryError
     from putter.sim import CommandError, SimulationError
 
     return (UsageError, GreenError, CommandError, RecordingError, PresetError, LearnedFileError, RunDirectoryError,
-            SimulationError)
+            SimulationError, MissingLibraryError)
 
 
 def _one_line(text: str) -> str:

@@ -67,14 +67,15 @@ def run_experiment_command(args, out: Path) -> None:
     options = {"preset_name": args.preset, "episodes": args.episodes or experiment.episodes,
                "max_putts": args.max_putts or experiment.max_putts, "rerun_path": args.rerun,
                "rerun_every": args.rerun_every or 1}
+    variants = experiment.variants or {"": {}}
+    chosen = getattr(args, "methods", None) or list(variants)
+    # a bad peer file, or a missing library, fails here, before the directory is claimed
+    peers = {v: peer_config_dict(v) for v in chosen if "method" in variants[v]}
     claim_run_directory(out, {"experiment": experiment.name, "runs": args.runs, "workers": args.workers,
                               "first_seed": args.first_seed, **options, "preset": preset.to_dict()},
                         fixed=FIXED_SETTINGS, ignore=("preset.source",), unknown_if_none=UNKNOWN_IF_NONE)
 
     summaries, seconds = {}, {}
-    variants = experiment.variants or {"": {}}
-    chosen = getattr(args, "methods", None) or list(variants)
-    peers = {v: peer_config_dict(v) for v in chosen if "method" in variants[v]}  # a bad file fails before any run
     for variant in chosen:
         variant_options = variants[variant]
         target = out / variant if variant else out

@@ -189,11 +189,13 @@ def format_oracle(summary: dict) -> str:
 
     lines = [f"holeable: {summary['holeable']} of {summary['greens']} greens "
              f"({summary['simulated_putts_mean']} simulated putts a green)"]
-    for key, label in (("swing_window_radps", "swing window, rad/s"), ("yaw_window_deg", "yaw window, deg"),
-                       ("best_over_prior_swing", "best swing / prior"), ("best_minus_prior_yaw_deg", "best yaw - prior, deg")):
+    labels = {"swing_window_radps": "swing window, rad/s", "yaw_window_deg": "yaw window, deg",
+              "best_over_prior_swing": "best swing / prior", "best_minus_prior_yaw_deg": "best yaw - prior, deg"}
+    for key, label in labels.items():
         spread = summary[key]
         if spread is not None:
-            lines.append(f"{label:24s} min {spread['min']:8.4g}  median {spread['median']:8.4g}  max {spread['max']:8.4g}")
+            lines.append(f"{label:24s} min {spread['min']:8.4g}  median {spread['median']:8.4g}  "
+                         f"max {spread['max']:8.4g}")
     lines.append(format_baselines({"oracle": {"ours": summary["upper_bound"]}}, {"oracle": summary["seconds"]}))
     return "\n".join(lines)
 

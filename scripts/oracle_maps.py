@@ -40,10 +40,10 @@ def main() -> None:
     maps = []
     for seed, centre, (swings, yaws, miss) in zip(seeds, best, grids):
         row = rows[seed]
-        maps.append({"swings": swings, "yaws": yaws, "miss_m": miss, "best": centre,
-                     "label": f"seed {seed}: {float(row['putt_length_m']):.2f} m, hill {float(row['hill_height']):.2f} m, "
-                              f"stimp {float(row['stimp_ft']):.1f}\nwindow {float(row['swing_window_radps']):.3f} rad/s "
-                              f"x {float(row['yaw_window_deg']):.2f} deg"})
+        label = (f"seed {seed}: {float(row['putt_length_m']):.2f} m, hill {float(row['hill_height']):.2f} m, "
+                 f"stimp {float(row['stimp_ft']):.1f}\nwindow {float(row['swing_window_radps']):.3f} rad/s "
+                 f"x {float(row['yaw_window_deg']):.2f} deg")
+        maps.append({"swings": swings, "yaws": yaws, "miss_m": miss, "best": centre, "label": label})
     print(figures.holing_windows(maps, args.out, title=f"Holing windows around the oracle's best command "
                                                         f"({args.points} x {args.points} putts each)"))
 

@@ -17,5 +17,6 @@ run one_by_one --runs 50 --episodes 5 --out runs/one_by_one
 run transfer --runs 20 --episodes 5 --max-putts 300 --out runs/transfer
 run table5 --preset tuned --runs 200 --episodes 1 --out runs/tuned
 run table5 --preset tuned --runs 200 --first-seed 200 --episodes 1 --out runs/tuned_heldout
-run baselines --runs 20 --max-putts 150 --out runs/baselines
+run baselines --runs 20 --out runs/baselines  # cma_es and bayes_opt: pip install -e '.[peers]'
+run oracle --runs 20 --out runs/oracle
 run table4 --runs 6 --episodes 1 --out runs/table4

@@ -144,3 +144,14 @@ def test_the_oracles_grid_flag(tmp_path, capsys):
     assert main(["experiment", "table5", "--runs", "1", "--grid", "5x5", "--out", str(tmp_path)]) == 2
     assert main(["experiment", "oracle", "--runs", "1", "--episodes", "2", "--out", str(tmp_path)]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 5
+
+
+def test_a_peer_without_its_library_is_one_line_and_exit_2(tmp_path, capsys, monkeypatch):
+    from putter.peers import bayes_opt
+
+    monkeypatch.setattr(bayes_opt, "REQUIRES", ("a_library_that_is_not_installed",))
+    out = tmp_path / "b"
+    assert main(["experiment", "baselines", "--runs", "1", "--methods", "bayes_opt", "--out", str(out)]) == 2
+    assert capsys.readouterr().err.strip() == ("putter: error: --methods: bayes_opt needs "
+                                               "a_library_that_is_not_installed: pip install -e '.[peers]'")
+    assert not out.exists()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import importlib.util
 import time
 
 import numpy as np
@@ -27,6 +28,18 @@ def peer_module(name: str):
     return importlib.import_module(f"putter.peers.{name}")
 
 
+class MissingLibraryError(ImportError):
+    """A peer whose library is not installed: one line saying what to install."""
+
+
+def check_installed(name: str) -> None:
+    """Raise MissingLibraryError unless peer `name`'s libraries (its module's REQUIRES) import."""
+    missing = [library for library in getattr(peer_module(name), "REQUIRES", ())
+               if importlib.util.find_spec(library) is None]
+    if missing:
+        raise MissingLibraryError(f"--methods: {name} needs {' and '.join(missing)}: pip install -e '.[peers]'")
+
+
 def load_peer_config(name: str):
     """The peer's hyper-parameters from PEERS_DIR/NAME.toml (PresetError names the file and the field)."""
     path = PEERS_DIR / f"{name}.toml"
@@ -37,7 +50,8 @@ def load_peer_config(name: str):
 
 
 def peer_config_dict(name: str) -> dict:
-    """The resolved hyper-parameters, JSON-ready (written beside the runs)."""
+    """The resolved hyper-parameters, JSON-ready (written beside the runs); its libraries checked first."""
+    check_installed(name)
     return dataclasses.asdict(load_peer_config(name))
 
 

@@ -18,6 +18,8 @@ import numpy as np
 from controllers.presets import _within
 from putter.peers.budget import PuttBudget
 
+REQUIRES = ("cma",)  # checked before any run (putter.peers.check_installed)
+
 
 @dataclasses.dataclass(frozen=True)
 class Config:
