@@ -32,10 +32,11 @@ def _user_errors() -> tuple[type[BaseException], ...]:
     from putter.greens import GreenError
     from putter.recording import RecordingError
     from putter.run_dirs import RunDirectoryError
+    from putter.peers import MissingLibraryError
     from putter.sim import CommandError, SimulationError
 
     return (UsageError, GreenError, CommandError, RecordingError, PresetError, LearnedFileError, RunDirectoryError,
-            SimulationError)
+            SimulationError, MissingLibraryError)
 
 
 def _one_line(text: str) -> str:
@@ -162,6 +163,26 @@ def _check_backend(args) -> None:
         raise UsageError("--backend ray: ray is not installed; pip install 'putter[ray]'")
 
 
+def _grid(text: str):
+    from putter.oracle import parse_grid
+
+    try:
+        return parse_grid(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error).removeprefix("--grid: ")) from None
+
+
+def _methods(experiment, text: str) -> list[str]:
+    """The baselines' methods named in comma-separated `text`, in the table's order."""
+    if experiment.name != "baselines":
+        raise UsageError(f"--methods: only baselines has methods to pick, not {experiment.name}")
+    names = [name.strip() for name in text.split(",")]
+    unknown = next((name for name in names if name not in experiment.variants), None)
+    if unknown is not None:
+        raise UsageError(f"--methods: {unknown!r} is not one of {', '.join(experiment.variants)}")
+    return [name for name in experiment.variants if name in names]
+
+
 def _cmd_experiment(args) -> None:
     from putter.experiment_cli import run_experiment_command
     from putter.experiments import EXPERIMENTS
@@ -173,6 +194,15 @@ def _cmd_experiment(args) -> None:
             if value is not None:
                 raise UsageError(f"{flag}: generalize plays one episode per held-out green and records none")
     _check_backend(args)
+    if args.methods is not None:
+        args.methods = _methods(EXPERIMENTS[args.name], args.methods)
+    if args.grid is not None and args.name != "oracle":
+        raise UsageError(f"--grid: only oracle searches a grid, not {args.name}")
+    if args.name == "oracle":
+        for flag, value in (("--episodes", args.episodes), ("--rerun", args.rerun)):
+            if value is not None:
+                raise UsageError(f"{flag}: oracle searches each green with the simulator; it plays no episodes "
+                                 "and records none")
     out = _writable_path("--out", args.out)
     if args.rerun is not None:
         from putter.recording import check_rrd_path
@@ -235,7 +265,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     experiment = sub.add_parser("experiment", help="run one of the thesis's experiments, or ours beyond it, "
                                 "over many seeds")
-    experiment.add_argument("name", help="table4, table5, table6, one_by_one, transfer, baselines or generalize")
+    experiment.add_argument("name", help="table4, table5, table6, one_by_one, transfer, baselines, generalize or oracle")
     experiment.add_argument("--runs", type=run_count, required=True,
                             help="runs, one random green each (generalize: held-out greens)")
     experiment.add_argument("--workers", type=worker_count, default=1, help="worker processes (default 1)")
@@ -253,6 +283,11 @@ def build_parser() -> argparse.ArgumentParser:
                             help="putts per episode at most (default: the experiment's)")
     experiment.add_argument("--first-seed", type=non_negative_int, default=0,
                             help="runs use seeds FIRST_SEED, FIRST_SEED+1, ... (generalize: the agent's seed)")
+    experiment.add_argument("--methods", default=None, metavar="NAME,...",
+                            help="baselines only: which methods, comma-separated, from integrated, golfer, nelder_mead, "
+                            "cma_es, bayes_opt, fql (default: all)")
+    experiment.add_argument("--grid", type=_grid, default=None, metavar="SWINGxYAW",
+                            help="oracle only: the coarse grid's points around the prior command (default 9x13)")
     add_recording_arguments(experiment, streams=False)
     experiment.set_defaults(func=_cmd_experiment)
 

@@ -22,12 +22,16 @@ import numpy as np
 from controllers.presets import load_preset
 from putter.green_maker import draw_green, make_random_green
 from putter.greens import load_green, resolve_green
+from putter.peers import PEERS, peer_row
 from putter.sim import PuttSimulator
 from putter.training import make_agent, make_env, run_training
 from putter.workers import backend_pool
 
 RUN_COLUMNS = ("seed", "first_episode_putts", "total_putts", "holed_in_episode", "putts_before_first_hole",
                "putts_per_episode", "putt_length_m", "stimp_ft", "hill_height", "seconds")
+ORACLE_COLUMNS = ("seed", "holeable", "swing_radps", "yaw_deg", "swing_window_radps", "yaw_window_deg",
+                  "prior_swing_radps", "prior_yaw_deg", "simulated_putts", "putt_length_m", "stimp_ft",
+                  "hill_height", "seconds")  # putter.oracle's rows
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,6 +48,7 @@ class Experiment:
     green: str | None = None  # a fixed measured green instead of a random one
     variants: dict = dataclasses.field(default_factory=dict)  # name -> run_one options, each into out/NAME
     train_greens: int = 0  # generalize: random greens the one agent trains on before the held-out ones
+    columns: tuple[str, ...] = RUN_COLUMNS  # of runs.csv
 
 
 EXPERIMENTS = {
@@ -58,12 +63,14 @@ EXPERIMENTS = {
                            pretrain_greens=2, green="two_hills_curved",
                            thesis={"with_learned_data": 18, "without_best": 872},
                            variants={"with_learned": {"learned": True}, "without_learned": {"learned": False}}),
-    "baselines": Experiment("baselines", "tuned", "Baselines: Nelder-Mead and plain FQL beside the integrated agent",
-                            episodes=1, max_putts=300,
-                            variants={"integrated": {}, "nelder_mead": {"method": "nelder_mead"},
+    "baselines": Experiment("baselines", "tuned", "Baselines: the peers a user would try, beside the integrated agent",
+                            episodes=1, max_putts=150,
+                            variants={"integrated": {}, **{name: {"method": name} for name in PEERS},
                                       "fql": {"preset_name": "thesis_fql30"}}),
     "generalize": Experiment("generalize", "tuned", "Generalisation: one agent, held-out greens, by putt length",
                              max_putts=100, train_greens=50),
+    "oracle": Experiment("oracle", "tuned", "Oracle: is each green holeable, the best command and its holing window",
+                         episodes=1, max_putts=150, columns=ORACLE_COLUMNS),
 }
 
 
@@ -100,9 +107,13 @@ def run_recording_path(rerun_path: str | Path, seed: int, variant: str = "") -> 
 
 def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None, learned: bool = True,
             episodes: int | None = None, max_putts: int | None = None, rerun_path: str | None = None,
-            rerun_every: int = 1, method: str = "agent", variant: str = "") -> dict:
+            rerun_every: int = 1, method: str = "agent", variant: str = "", grid=None) -> dict:
     """One run; returns its runs.csv row. With `rerun_path` the measured training is recorded to its
     own file (run_recording_path), one putt in `rerun_every` plus every hole-in-one."""
+    if method == "oracle":
+        from putter.oracle import oracle_row
+
+        return oracle_row(seed, preset_name or experiment.preset, grid)
     start = time.perf_counter()
     preset = load_preset(preset_name or experiment.preset)
     episodes = episodes or experiment.episodes
@@ -113,8 +124,8 @@ def run_one(experiment: Experiment, seed: int, *, preset_name: str | None = None
             _, agent, _ = train_on(random_green_for(seed, index), preset, seed, episodes=1, max_putts=max_putts,
                                    agent=agent)
     green = load_green(resolve_green(experiment.green)) if experiment.green else random_green_for(seed)
-    if method == "nelder_mead":
-        return nelder_mead_row(seed, green, preset, max_putts=max_putts, started=start)
+    if method in PEERS:
+        return peer_row(method, seed, green, preset, max_putts=max_putts, started=start)
     if rerun_path is None:
         result, _, env = train_on(green, preset, seed, episodes=episodes, max_putts=max_putts, agent=agent)
     else:
@@ -162,19 +173,6 @@ def appending_rows(csv_path: Path, columns: tuple[str, ...]):
         yield keep
 
 
-def nelder_mead_row(seed: int, green, preset, *, max_putts: int, started: float) -> dict:
-    """A runs.csv row for the Nelder-Mead baseline (one 'episode': putts until holed)."""
-    from putter.baselines import nelder_mead_putts
-    from putter.observations import observe
-
-    putts, holed = nelder_mead_putts(PuttSimulator(green), preset, max_putts=max_putts)
-    states = observe(green)
-    return {"seed": seed, "first_episode_putts": putts, "total_putts": putts, "holed_in_episode": 1 if holed else "",
-            "putts_before_first_hole": putts if holed else "", "putts_per_episode": str(putts),
-            "putt_length_m": round(green.putt_length_m, 4), "stimp_ft": round(green.stimp_ft, 3),
-            "hill_height": round(float(states[2]), 4), "seconds": round(time.perf_counter() - started, 2)}
-
-
 def finished_seeds(csv_path: Path) -> set[int]:
     return {int(row["seed"]) for row in read_runs(csv_path)}
 
@@ -188,7 +186,7 @@ def run_experiment(experiment: Experiment, *, runs: int, workers: int, out: Path
     csv_path = out / "runs.csv"
     done = finished_seeds(csv_path)
     todo = hilliest_first(experiment, [s for s in range(first_seed, first_seed + runs) if s not in done])
-    with appending_rows(csv_path, RUN_COLUMNS) as write:
+    with appending_rows(csv_path, experiment.columns) as write:
         def keep(row):
             write(row)
             if on_row is not None:
