@@ -9,7 +9,7 @@ The kernel is optional: without a C compiler the install goes on and the roll ru
 from setuptools import Extension, find_packages, setup
 
 # folders of data files are listed as packages too, as setuptools asks (they hold no modules)
-DATA_PACKAGES = ["controllers.presets", "putter.models", "putter.models.greens"]
+DATA_PACKAGES = ["controllers.presets", "controllers.presets.peers", "putter.models", "putter.models.greens"]
 
 setup(packages=find_packages(include=["putter", "putter.*", "controllers", "controllers.*"]) + DATA_PACKAGES,
       ext_modules=[Extension("putter._plane_roll", ["putter/_plane_roll.c"],

@@ -88,7 +88,8 @@ def run_experiment_command(args, out: Path) -> None:
     variants = experiment.variants or {"": {}}
     chosen = getattr(args, "methods", None) or list(variants)
     # a bad peer file, or a missing library, fails here, before the directory is claimed
-    peers = {v: run_config(f"peer {v}", peer_config_dict(v), {}) for v in chosen if "method" in variants[v]}
+    peers = {v: run_config(f"peer {v}", {"method": v, "config": peer_config_dict(v)}, {})
+             for v in chosen if "method" in variants[v]}
     config = run_config(f"experiment {experiment.name}", {
         "runs": args.runs, "workers": args.workers, "backend": args.backend, "address": args.address,
         "first_seed": args.first_seed, "episodes": options["episodes"],

@@ -112,9 +112,10 @@ def test_baselines_runs_the_chosen_methods_and_writes_their_hyper_parameters(tmp
     out = tmp_path / "baselines"
     command = ["experiment", "baselines", "--runs", "1", "--methods", "golfer", "--max-putts", "20", "--out", str(out)]
     assert main(command) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["config.json", "golfer"]
-    assert json.loads((out / "golfer" / "config.json").read_text()) == {
-        "method": "golfer", "config": dataclasses.asdict(load_peer_config("golfer"))}
+    assert sorted(p.name for p in out.iterdir()) == [".putter.lock", "config.json", "golfer"]
+    recorded = json.loads((out / "golfer" / "config.json").read_text())
+    assert (recorded["kind"], recorded["method"]) == ("peer golfer", "golfer")
+    assert recorded["config"] == dataclasses.asdict(load_peer_config("golfer"))
     table = capsys.readouterr().out.splitlines()
     header = next(line for line in table if line.startswith("method"))
     assert header.split() == ["method", "runs", "holed", "min", "median", "mean", "max", "seconds"]
