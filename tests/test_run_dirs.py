@@ -45,9 +45,9 @@ def test_a_stopped_training_run_resumes_with_the_putts_of_one_never_stopped(tmp_
     assert cli([*TRAIN, "--episodes", "3", "--out", tmp_path / "resumed"]) == 0
     assert len(played) == 1  # episode 3 alone: the first two came from the checkpoint
     assert log.read_text() == straight and straight.startswith(first_two) and len(straight) > len(first_two)
-    assert "putts per episode: 22 1 1" in capsys.readouterr().out
-    summary = json.loads((tmp_path / "resumed" / "summary.json").read_text())
-    assert summary == json.loads((tmp_path / "straight" / "summary.json").read_text())
+    straight_summary = json.loads((tmp_path / "straight" / "summary.json").read_text())
+    assert f"putts per episode: {' '.join(map(str, straight_summary['putts_per_episode']))}" in capsys.readouterr().out
+    assert json.loads((tmp_path / "resumed" / "summary.json").read_text()) == straight_summary
     assert cli([*TRAIN, "--episodes", "3", "--out", tmp_path / "resumed"]) == 0  # finished: nothing more to do
     assert log.read_text() == straight
 
