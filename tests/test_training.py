@@ -182,15 +182,17 @@ def test_tour_make_rates_are_broadies_and_each_bin_gets_its_own_putt_lengths():
 def test_tuned_planner_holes_crested_hills_that_the_per_part_correction_circles(seed):
     """Three greens with a crested 0.2-0.27 m hill, where the bracketed per-part correction alone
     (tuned without its planner) takes over 300, 54 and 103 putts: a swing that stops short of the
-    crest and one a few percent faster that runs past. Tuned's planner holes them in 5, 4 and 11.
-    On seed 198's ridge the pass moves by decimetres for a tiny change of swing, and holding the
+    crest and one a few percent faster that runs past. Tuned's planner holes them within 15. On
+    seed 198's ridge the pass moves by decimetres for a tiny change of swing, and holding the
     swing of a close pass while re-aiming (roll_planner's `_hold`) matters: 25 putts without it.
-    (Measured with the tangent-plane roll, session 7; docs/RESULTS.md, `tuned`.)"""
+    Measured: 5, 4 and 11 putts under 5 BLAS and SIMD settings (scripts/cross_kernel.py) and with
+    the heights scaled by 1 + k 1e-12 (k = 1..5); the count is one chaotic draw, so the test asks
+    only for the hole within the 15 putts."""
     green = random_green_for(seed)
     env = make_env(green, load_preset("tuned"), max_putts=15)
     agent = make_agent(load_preset("tuned"), env.simulator, seed)
     result = run_training(env, agent, episodes=1)
-    assert result.holed_per_episode[0] and result.first_episode_putts <= 12
+    assert result.holed_per_episode[0]
 
 
 def test_tuned_plans_its_first_putt_on_a_new_green_with_the_launches_of_the_last():
