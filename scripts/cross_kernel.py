@@ -14,7 +14,7 @@ kernels are the ones detected for this CPU. MuJoCo and the compiled roll are not
 
 `figures` runs `putter experiment NAME --runs R --workers W --episodes 1 --out DIR/SETTING/NAME`
 for each setting (resuming where a run stopped) and prints each one's first-episode mean, min,
-max and holed count.
+max and holed count, and how many runs' rows (the wall time aside) differ from the first setting's.
 
 `diverge` runs one experiment run under two settings with every function and method of the
 controllers and of putter's green maker, observations, rewards and simulator traced: it hashes
@@ -89,18 +89,25 @@ def run_suite(settings, pytest_args) -> int:
 
 # ---- figures ---------------------------------------------------------------------------------------
 
-def first_episode_figures(csv_path: Path) -> dict:
-    rows = list(csv.DictReader(csv_path.open()))
-    putts = [int(row["first_episode_putts"]) for row in rows]
-    holed = sum(row["holed_in_episode"] == "1" for row in rows)
+def read_rows(csv_path: Path) -> dict:
+    """runs.csv by seed, without the wall time."""
+    return {row["seed"]: {k: v for k, v in row.items() if k != "seconds"} for row in csv.DictReader(csv_path.open())}
+
+
+def first_episode_figures(rows: dict) -> dict:
+    putts = [int(row["first_episode_putts"]) for row in rows.values()]
+    holed = sum(row["holed_in_episode"] == "1" for row in rows.values())
     return {"runs": len(putts), "mean": statistics.fmean(putts), "min": min(putts), "max": max(putts),
             "holed": holed}
 
 
 def run_figures(settings, experiments, runs, workers, out: Path) -> int:
+    """Each experiment under each setting; the table, and how many runs differ from the first setting's."""
     putter = str(Path(sys.executable).with_name("putter"))
-    print("| experiment | setting | runs | mean | min | max | holed in episode 1 |\n|---|---|---|---|---|---|---|")
+    print("| experiment | setting | runs | mean | min | max | holed in episode 1 | runs unlike the first setting's |")
+    print("|---|---|---|---|---|---|---|---|")
     for experiment in experiments:
+        reference = None
         for setting in settings:
             directory = out / setting / experiment
             command = [putter, "experiment", experiment, "--runs", str(runs), "--workers", str(workers),
@@ -109,9 +116,12 @@ def run_figures(settings, experiments, runs, workers, out: Path) -> int:
             if done.returncode:
                 print(f"{describe(setting)} {' '.join(command)} failed:\n{done.stderr}", file=sys.stderr)
                 return 1
-            f = first_episode_figures(directory / "runs.csv")
+            rows = read_rows(directory / "runs.csv")
+            reference = reference or rows
+            unlike = sum(rows.get(seed) != row for seed, row in reference.items())
+            f = first_episode_figures(rows)
             print(f"| {experiment} | {describe(setting)} | {f['runs']} | {f['mean']:.2f} | {f['min']} | {f['max']} "
-                  f"| {f['holed']} |", flush=True)
+                  f"| {f['holed']} | {unlike} |", flush=True)
     return 0
 
 

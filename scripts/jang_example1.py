@@ -1,11 +1,14 @@
 """Jang (1993) Example 1: ANFIS against an MLP of about the same size on sinc(x) sinc(y).
 
-    .venv/bin/python scripts/jang_example1.py [--epochs 250] [--restarts 10] [--seed 0]
+    .venv/bin/python scripts/jang_example1.py [--epochs 250] [--restarts 10] [--seed 0] [--starts 1]
 
 Data: the 121 points of the 11 x 11 grid over [-10, 10]^2, sinc(t) = sin(t)/t. ANFIS: 4 bell
 MFs per input, 16 rules, 72 parameters, hybrid training (LSE + GD with Jang's step rule).
-MLP: 2-18-1 with tanh, 73 parameters, L-BFGS on the squared error from several random starts.
-Writes docs/figures/jang_example1.png and prints the RMSE per epoch.
+MLP: 2-18-1 with tanh, 73 parameters, L-BFGS on the squared error from several random starts
+(--restarts 0: no MLP). Writes docs/figures/jang_example1.png and prints the RMSE per epoch.
+The fit is chaotic: which basin it reaches depends on rounding. --starts N also fits from N - 1
+starts whose centres are moved by N(0, 1e-6) (drawn from --seed, as in tests/test_anfis.py) and
+prints the lowest, median and highest RMSE of the N.
 """
 
 import argparse
@@ -27,9 +30,16 @@ def sinc_grid():
     return X, sinc[:, 0] * sinc[:, 1]
 
 
-def train_anfis(X, y, epochs, step_size=0.1):
+def train_anfis(X, y, epochs, step_size=0.1, centre_shift=0.0):
     model = ANFIS(2, 4, [[-10.0, 10.0], [-10.0, 10.0]])
+    model.c += centre_shift
     return model, model.fit(X, y, epochs=epochs, step_size=step_size)
+
+
+def moved_starts(X, y, epochs, starts, rng):
+    """Best training RMSE of the even start and of starts - 1 starts with centres moved by N(0, 1e-6)."""
+    return np.array([train_anfis(X, y, epochs, centre_shift=rng.normal(0.0, 1e-6, 8) if i else 0.0)[0].rmse(X, y)
+                     for i in range(starts)])
 
 
 def _mlp_unpack(params):
@@ -72,9 +82,17 @@ def main():
     parser.add_argument("--epochs", type=int, default=250)
     parser.add_argument("--restarts", type=int, default=10)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--starts", type=int, default=1, help="ANFIS fits: the even start and N - 1 moved ones")
     args = parser.parse_args()
     X, y = sinc_grid()
     model, history = train_anfis(X, y, args.epochs)
+    if args.starts > 1:
+        errors = moved_starts(X, y, args.epochs, args.starts, np.random.default_rng(args.seed))
+        print(f"ANFIS over {args.starts} starts (seed {args.seed}): lowest {errors.min():.3g}, median "
+              f"{np.median(errors):.3g}, highest {errors.max():.3g}")
+    if args.restarts == 0:
+        print(f"ANFIS best train RMSE from the even start: {model.rmse(X, y):.6g} after {len(history['train_rmse'])} epochs")
+        return
     mlp_rmse, mlp_params, mlp_iterations = train_mlp(X, y, args.restarts, np.random.default_rng(args.seed))
     print(f"ANFIS: {model.n_rules} rules, {model.n_parameters} parameters; MLP 2-{HIDDEN}-1: {mlp_params.size} parameters")
     print("epoch  ANFIS train RMSE  step size")
