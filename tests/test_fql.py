@@ -66,10 +66,13 @@ def test_zero_trace_decay_equals_plain_fql_exactly():
             state, next_state = world.uniform([0, -1], [1, 1], size=(2, 2))
             reward, terminal = world.normal(), step == 29
             _, info = learner.act(state, rng)
-            # Plain one-step FQL: only the chosen q_ij move, by beta * dQ * alpha_norm_i.
-            plain_value = 0.0 if terminal else rules.truth(next_state)[1] @ plain_q.max(axis=1)
+            # Plain one-step FQL: only the chosen q_ij move, by beta * dQ * alpha_norm_i. The sums run
+            # over the firing rules in the learner's order (elementwise, not BLAS: the same bits anywhere).
+            alpha_next = rules.truth(next_state)[1]
+            firing = np.flatnonzero(alpha_next)
+            plain_value = 0.0 if terminal else (alpha_next[firing] * plain_q[firing].max(axis=1)).sum()
             chosen, weights = (info["rules"], info["local"]), info["alpha_norm"][info["rules"]]
-            delta = reward + 0.8 * plain_value - weights @ plain_q[chosen]
+            delta = reward + 0.8 * plain_value - (weights * plain_q[chosen]).sum()
             plain_q[chosen] += 0.3 * delta * weights
             learner.update(reward, next_state, terminal)
             np.testing.assert_array_equal(learner.q, plain_q)
