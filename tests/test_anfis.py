@@ -78,10 +78,11 @@ def test_forgetting_tracks_a_changed_target():
 def test_jang_example1_restarts_beat_the_mlp_bound():
     """Which basin 250 epochs reach depends on rounding: a start moved by 1e-6, or another LAPACK
     kernel for the least squares, lands anywhere from 2e-3 to 2.8e-2, about one start in five in a
-    local minimum near 2.1e-2 (240 fits over 6 kernel settings, docs/RESULTS.md). So this asserts
-    what held for all of them with margin: every start at least halves its first epoch's error
-    (worst: 0.105 to 0.028), and the best of 10 is below 1e-2 (worst: 5.4e-3), against 1.86e-2
-    for the best of 10 L-BFGS starts of the 2-18-1 MLP (scripts/jang_example1.py)."""
+    local minimum near 2.1e-2 (`scripts/jang_example1.py --starts 10` under 6 kernel settings,
+    `--starts 30` under 4, docs/RESULTS.md). So this asserts what held in every fit with margin: every
+    start at least halves its first epoch's error (worst: 0.105 to 0.028), and the best of 10 is
+    below 1e-2 (worst: 5.4e-3), against 1.86e-2 for the best of 10 L-BFGS starts of the 2-18-1 MLP
+    on the development machine."""
     grid = np.linspace(-10.0, 10.0, 11)
     X = np.array(np.meshgrid(grid, grid, indexing="ij")).reshape(2, -1).T
     y = np.prod(np.sinc(X / np.pi), axis=1)
