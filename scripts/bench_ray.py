@@ -29,7 +29,7 @@ def ray_start_s(workers: int) -> float:
     from putter.ray_pool import ray_pool
 
     started = time.perf_counter()
-    with ray_pool(workers):
+    with ray_pool(workers, print, []):  # no tasks: the start and the stop alone
         return time.perf_counter() - started
 
 
