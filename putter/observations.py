@@ -28,6 +28,12 @@ HILL_HEIGHT_UNIT_M = 1.0
 FLAT_RISE_M = 1e-3  # a corridor whose rise stays below this has no hill (s5 = 0)
 
 
+def state_bounds(size_m) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) of s1..s5 on a green of `size_m` (x, y): s1 is at most its diagonal."""
+    return (np.array([0.0, 0.0, 0.0, 0.0, -1.0]),
+            np.array([10.0 * math.hypot(*size_m), 1.0, 1.0, 180.0, 1.0]))
+
+
 def observe(green, *, corridor_half_width_m: float = 1.0) -> np.ndarray:
     """s1..s5 of `green` (a putter.greens.Green), as a float64 array of shape (5,)."""
     start, hole = np.asarray(green.start_m, float), np.asarray(green.hole_m, float)
@@ -40,8 +46,8 @@ def observe(green, *, corridor_half_width_m: float = 1.0) -> np.ndarray:
     y, x = np.meshgrid(np.linspace(0, green.size_m[1], n_rows), np.linspace(0, green.size_m[0], n_cols),
                        indexing="ij")
     offsets = np.stack([x - start[0], y - start[1]], axis=-1)
-    along = offsets @ direction
-    right_m = -(offsets @ left_normal)
+    along = (offsets * direction).sum(axis=-1)  # elementwise, not BLAS: the same bits on every CPU
+    right_m = -(offsets * left_normal).sum(axis=-1)
     corridor = (along >= 0) & (along <= length_m) & (np.abs(right_m) <= corridor_half_width_m)
 
     h_start, h_hole = float(green.height_at(start)), float(green.height_at(hole))

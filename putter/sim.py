@@ -109,7 +109,7 @@ def miss_of(start_xy, hole_xy, final_xy) -> tuple[float, float]:
     to_hole = np.asarray(hole_xy, float) - np.asarray(start_xy, float)
     to_ball = np.asarray(final_xy, float) - np.asarray(start_xy, float)
     length = float(np.hypot(*to_hole))
-    along = float(to_ball @ to_hole) / length
+    along = float((to_ball * to_hole).sum()) / length
     bearing_miss = wrap_deg(bearing_deg(to_ball) - bearing_deg(to_hole)) if np.hypot(*to_ball) > 1e-9 else 0.0
     return along - length, bearing_miss
 
@@ -124,7 +124,7 @@ def path_miss_of(start_xy, hole_xy, path_xy) -> tuple[float, float]:
     start, hole, path = (np.asarray(a, float) for a in (start_xy, hole_xy, path_xy))
     to_hole = hole - start
     length = float(np.hypot(*to_hole))
-    furthest = float(((path - start) @ to_hole).max()) / length
+    furthest = float(((path - start) * to_hole).sum(axis=1).max()) / length
     away = path[np.hypot(*(path - start).T) > PATH_START_RADIUS_M]
     candidates = away if len(away) else path[-1:]
     nearest = candidates[int(np.argmin(np.hypot(*(candidates - hole).T)))]
@@ -232,6 +232,12 @@ class PuttSimulator:
             s.use_plane(m, False)  # the stroke and the strike stand on the heightfields
         self._on_plane = False
         mujoco.mj_forward(m, d)
+
+    def address(self, direction_deg: float) -> None:
+        """Set up the pose every putt starts from: the ball at rest at the start and the arm at the
+        top of its backswing, aimed at `direction_deg`, the swing motor stopped."""
+        self.check_command(self.swing_limits_radps[0], direction_deg)
+        self._reset(0.0, float(direction_deg))
 
     def _head_touches_ball(self) -> bool:
         d = self.data
