@@ -35,7 +35,7 @@ DRAW_LENGTHS_M = ((0.3, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 7.5))
 # the hole; between the points the rate is interpolated linearly, and beyond 60 ft held at 2 %.
 TOUR_MAKE_RATE_BY_FT = ((0.0, 1.0), (2.0, 0.99), (3.0, 0.96), (4.0, 0.88), (5.0, 0.77), (10.0, 0.40),
                         (15.0, 0.23), (20.0, 0.15), (30.0, 0.07), (40.0, 0.04), (50.0, 0.03), (60.0, 0.02))
-# The issue's human anchor for each bin: the tour's rate at 3 ft, 10 ft, 20 ft and 30 ft.
+# The human anchor for each bin: the tour's rate at 3 ft, 10 ft, 20 ft and 30 ft.
 PGA_ANCHOR_FT = (3.0, 10.0, 20.0, 30.0)
 HELDOUT_COLUMNS = ("seed", "putt_length_m", "first_putt_holed", "putts_to_hole", "holed")
 
@@ -82,7 +82,7 @@ PGA_MAKE_RATE = tuple(tour_make_rate(ft * FOOT_M) for ft in PGA_ANCHOR_FT)
 
 
 def summarise_bins(rows: list[dict]) -> list[dict]:
-    """Per bin: the first-putt rate, the putts to hole, the issue's tour anchor, and the tour's rate
+    """Per bin: the first-putt rate, the putts to hole, the tour's anchor, and the tour's rate
     at the bin's own putt lengths (the mean of tour_make_rate over its greens)."""
     table = []
     for (low, high), pga in zip(BINS_M, PGA_MAKE_RATE):
@@ -126,7 +126,7 @@ def run_generalize(*, preset_name: str, heldout: int, workers: int, out: Path, t
 
 
 def format_bins(table: list[dict]) -> str:
-    """The bins as a table; "PGA Tour" is the issue's anchor (3, 10, 20, 30 ft), "same lengths" the
+    """The bins as a table; "PGA Tour" is the anchor (3, 10, 20, 30 ft), "same lengths" the
     tour's rate at the held-out putts' own lengths."""
     def percent(share, digits):
         return "-" if share is None else f"{share * 100:.{digits}f} %"

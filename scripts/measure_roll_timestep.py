@@ -1,6 +1,6 @@
 """Where a putt's time goes on the heightfield roll (`roll_contact="hfield"`, the whole roll on the
 heightfield), and what cheaper settings of it would cost in physics. The default roll, on the tangent
-plane, has its own figures in docs/RESULTS.md ("The roll on a tangent plane").
+plane, has its own figures in docs/RESULTS.md ("1. Is the physics right?").
 
     python scripts/measure_roll_timestep.py [--seeds 3 7] [--no-drift]
 

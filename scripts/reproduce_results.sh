@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every experiment behind docs/RESULTS.md "The integrated agent and the thesis's experiments",
+# Every learning experiment behind docs/RESULTS.md (sections 2 and 3: the thesis, and the agent against its peers),
 # with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped
 # when run again; the results go to runs/NAME/. On a 2-core machine they take about 12 minutes
 # in all.

@@ -164,7 +164,7 @@ def test_tour_make_rates_are_broadies_and_each_bin_gets_its_own_putt_lengths():
     from putter.generalize import PGA_MAKE_RATE, format_bins, summarise_bins, tour_make_rate
     from putter.rules import FOOT_M
 
-    assert PGA_MAKE_RATE == pytest.approx((0.96, 0.40, 0.15, 0.07))  # the anchors: 3, 10, 20, 30 ft
+    assert PGA_MAKE_RATE == pytest.approx((0.96, 0.40, 0.15, 0.07))  # the anchors: 3, 10, 20, 30 ft
     assert tour_make_rate(4.5 * FOOT_M) == pytest.approx(0.825)  # halfway from 88 % at 4 ft to 77 % at 5 ft
     assert tour_make_rate(7.5 * FOOT_M) == pytest.approx(0.585)  # halfway from 77 % at 5 ft to 40 % at 10 ft
     assert tour_make_rate(100 * FOOT_M) == pytest.approx(0.02)
