@@ -92,7 +92,7 @@ def _cmd_greens_make(args) -> None:
 def _cmd_putt(args) -> None:
     from putter.greens import load_green, resolve_green
     from putter.observations import STATE_NAMES, observe
-    from putter.recording import open_recorder
+    from putter.recording_cli import open_recorder
     from putter.sim import PuttSimulator
 
     green = load_green(resolve_green(args.green))
@@ -139,7 +139,7 @@ def _writable_path(flag: str, value: str | None, *, suffix: str | None = None) -
 def _cmd_train(args) -> None:
     from controllers.presets import load_preset
     from putter.greens import load_green, resolve_green
-    from putter.recording import open_recorder
+    from putter.recording_cli import open_recorder
     from putter.training import train_to_directory
 
     green = load_green(resolve_green(args.green))
@@ -205,12 +205,11 @@ def _cmd_experiment(args) -> None:
                                  "and records none")
     out = _writable_path("--out", args.out)
     if args.rerun is not None:
-        from putter.recording import check_rrd_path
-
+        from putter.recording_cli import check_rerun_path
         from putter.run_dirs import make_run_directory
 
         make_run_directory(out)  # the recordings usually live inside --out
-        check_rrd_path(args.rerun)
+        check_rerun_path(args.rerun)
     elif args.rerun_every is not None:
         raise UsageError("--rerun-every: needs --rerun PATH.rrd")
     run_experiment_command(args, out)
@@ -242,7 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
     putt.add_argument("--direction", type=float, required=True,
                       help="direction command, degrees (0 = +x, 90 = straight up the green)")
     putt.add_argument("--pretty", action="store_true", help="indent the JSON")
-    from putter.recording import add_recording_arguments
+    from putter.recording_cli import add_recording_arguments
 
     add_recording_arguments(putt)
     putt.set_defaults(func=_cmd_putt)

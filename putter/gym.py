@@ -75,10 +75,14 @@ class PuttEnv(gymnasium.Env):
         self.observation_space = spaces.Box(*state_bounds(self.green.size_m), dtype=np.float64)
         self.action_space = self._action_space()
         if render_mode == "rerun":
-            from putter.recording import Recorder
+            from putter.recording import Recorder, RecordingError
 
-            self._recorder = Recorder.open(rrd=rerun_path, connect=rerun_connect, every=rerun_every,
-                                           application_id="putter_gym", recording_name=type(self).__name__)
+            try:
+                self._recorder = Recorder.open(rrd=rerun_path, connect=rerun_connect, every=rerun_every,
+                                               application_id="putter_gym", recording_name=type(self).__name__)
+            except RecordingError as error:
+                raise error.renamed({"rrd": "rerun_path", "connect": "rerun_connect",
+                                     "every": "rerun_every"}) from None
 
     def _use_green(self, green) -> None:
         # a putt answered from the result cache would leave the data, and the image, at an older putt's end

@@ -1,6 +1,6 @@
 """`putter replay PATH.rrd`: open a recording in the Rerun viewer, or summarise it headless.
 
-The summary reads the file with `rerun.chunk.RrdReader` (rerun-sdk 0.41; see putter/recording.py):
+The summary reads the file with `rerun.chunk.RrdReader` (rerun-sdk 0.41; see putter/recording/readback.py):
 the greens from the static `world/<g>` values, the putts and their outcomes from the class ids
 of `world/<g>/putts/final`, episodes from `learning/episode/putts`, and the recorder's counters
 from the recording property `putter`.

@@ -9,7 +9,7 @@ with its integrator and timestep) as bare `mujoco.mj_step(model, data, n)` calls
 no sampling and no placing of the plane; the ratio "putt loop / raw" is the overhead of the putt
 loop. Reports medians over repeats.
 
-Then the cost of recording (putter/recording.py): the same putts, each logged with
+Then the cost of recording (putter/recording/): the same putts, each logged with
 `Recorder.log_putt` to an .rrd file, at full rate and with --rerun-every 10; the time includes
 the final flush to disk. The slowdown is (putts + recording) / putts, beside the time spent
 inside the recorder's calls alone (less noisy on a busy machine: the file is written by Rerun's

@@ -1,4 +1,5 @@
-"""Rerun recording (putter/recording.py, putter/replay.py): read-back, --rerun-every, bad input, CLI.
+"""Rerun recording (putter/recording/, putter/recording_cli.py, putter/replay.py): read-back, --rerun-every,
+bad input, CLI.
 
 Read-back uses rerun-sdk 0.41's `rerun.chunk.RrdReader` (pinned `rerun-sdk==0.41.*`), through
 `putter.recording.read_component`, and the `rerun rrd verify` CLI beside the interpreter.
@@ -142,7 +143,7 @@ def test_bad_paths_raise_before_anything_runs(tmp_path, name, problem):
     (tmp_path / "a_dir.rrd").mkdir()
     with pytest.raises(RecordingError, match=problem) as caught:
         Recorder.open(rrd=tmp_path / name)
-    assert str(caught.value).startswith("--rerun: ")
+    assert str(caught.value).startswith("rrd: ")  # the library names its parameter; the CLI, its flag
     assert "\n" not in str(caught.value)
 
 
@@ -167,6 +168,21 @@ def test_cli_bad_path_fails_before_the_putt(tmp_path, capsys):
     assert err.startswith("putter: error: --rerun: ") and "no such directory" in err
 
 
+@pytest.mark.parametrize("flags, line", [
+    (["--rerun", "run.txt"], "--rerun: run.txt: the recording path must end in .rrd"),
+    (["--rerun-serve", "localhost:http"], "--rerun-serve: localhost:http: expected [HOST:]PORT, e.g. 9876 or "
+                                          "127.0.0.1:9876"),
+    (["--rerun-connect", "http://127.0.0.1:9876"], "--rerun-connect: http://127.0.0.1:9876: expected "
+                                                   "rerun+http://HOST:PORT/proxy"),
+    (["--rerun-every", "3"], "--rerun-every: needs --rerun, --rerun-connect or --rerun-serve"),
+])
+def test_cli_names_the_flag_in_one_line(capsys, flags, line):
+    assert main(["putt", "--green", "flat", "--velocity", "1", "--direction", "100", *flags]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err == f"putter: error: {line}\n"
+
+
 def test_cli_putt_records_and_replay_summarises(tmp_path, capsys):
     path = tmp_path / "X.rrd"
     assert main(["putt", "--green", "flat", "--velocity", "1", "--direction", "100", "--rerun", str(path)]) == 0
@@ -188,7 +204,7 @@ def test_replay_rejects_a_missing_file(tmp_path, capsys):
 def test_serve_binds_localhost_unless_asked():
     assert parse_serve_address("9877") == ("127.0.0.1", 9877)
     assert parse_serve_address("0.0.0.0:9000") == ("0.0.0.0", 9000)
-    with pytest.raises(RecordingError, match="--rerun-serve"):
+    with pytest.raises(RecordingError, match="^serve: "):
         parse_serve_address("localhost:http")
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
