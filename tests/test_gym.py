@@ -154,6 +154,15 @@ def test_a_bad_render_mode_is_refused():
         putter.gym.PuttEnv("flat", render_mode="human")
 
 
+def test_a_bad_recording_argument_is_named_as_the_env_names_it(tmp_path):
+    from putter.recording import RecordingError
+
+    with pytest.raises(RecordingError, match=r"^rerun_path: .*must end in \.rrd$"):
+        putter.gym.PuttEnv("flat", render_mode="rerun", rerun_path=tmp_path / "gym.txt")
+    with pytest.raises(RecordingError, match=r"^rerun_every: 0: must be a positive integer$"):
+        putter.gym.PuttEnv("flat", render_mode="rerun", rerun_path=tmp_path / "gym.rrd", rerun_every=0)
+
+
 def test_rerun_render_mode_records_every_putt(tmp_path):
     path = tmp_path / "gym.rrd"
     env = gymnasium.make("putter/Putt-v0", green=flat_green(), max_putts=3, render_mode="rerun", rerun_path=path)
