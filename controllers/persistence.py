@@ -14,7 +14,7 @@ import zipfile
 
 import numpy as np
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: the correctors' memory is {previous, bracket}, and the planner saves its passes
 _META = "__meta__"
 ABSENT = object()  # first_difference: a key one side lacks
 # Sizes at most, checked before reading: a member's array (the largest a preset allows is RLS's

@@ -252,9 +252,7 @@ class MissCorrector:
         return {"previous": self.previous, "bracket": self.bracket}
 
     def load_state(self, state) -> None:
-        """`state` from `state()`; a bare list is a file saved before brackets (its `previous`). One
-        that does not fit raises ValueError."""
-        state = {"previous": state, "bracket": None} if state is None or isinstance(state, list) else state
+        """`state` from `state()`; one that does not fit raises ValueError."""
         side = Nullable((float, float, float))  # [u, e, other]
         persistence.check_json("correctors", state, {"previous": Nullable(([float], float, float)),
                                                      "bracket": Nullable(([float], side, side))})

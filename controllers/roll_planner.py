@@ -290,7 +290,7 @@ class RollPlanner:
         persistence.check_json("planner", state, {
             "situation": Nullable([float]), "frame": Nullable(((float, float), (float, float), float)),
             "launches": [(float,) * len(dataclasses.fields(Launch))], "passes": [[float]], "samples": int,
-            "normal": object, "rhs": object}, optional=("passes",))
+            "normal": object, "rhs": object})
         self.situation, self.frame, self.field = None, None, None
         self.launches = LaunchMap()
         if state["frame"] is not None:
@@ -302,7 +302,7 @@ class RollPlanner:
                 raise ValueError(f"planner: the slope fit's normal equations must have shapes {(n, n)} and {(n,)}, "
                                  f"got {np.shape(state['normal'])} and {np.shape(state['rhs'])}")
             self.field.load_state({key: state[key] for key in ("normal", "rhs", "samples")})
-            self.passes = [list(map(float, p)) for p in state.get("passes", [])]  # files saved before holds have none
+            self.passes = [list(map(float, p)) for p in state["passes"]]
 
 
 def holds(passed) -> bool:

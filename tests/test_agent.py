@@ -231,9 +231,11 @@ def test_context_inputs_let_one_map_hold_two_greens():
     assert abs(on_fast - prior) < 0.5 * (swing - prior)
 
 
-def test_corrector_memory_saved_before_brackets_still_loads():
+def test_corrector_memory_must_hold_previous_and_bracket():
     corrector = MissCorrector(load_preset("tuned").direction, nominal_slope=1.0, max_step=20.0)
-    corrector.load_state([[1.0], 92.0, -24.0])  # the bare [situation, u, e] of files saved without brackets
+    with pytest.raises(ValueError, match="correctors"):
+        corrector.load_state([[1.0], 92.0, -24.0])  # a bare [situation, u, e]: no bracket
+    corrector.load_state({"previous": [[1.0], 92.0, -24.0], "bracket": None})
     assert corrector.state() == {"previous": [[1.0], 92.0, -24.0], "bracket": None}
 
 
