@@ -36,6 +36,16 @@ SLOW = settings(max_examples=300, deadline=None, database=None,
 TRAIN_ONE_PUTT = ["train", "--green", "flat", "--seed", "0", "--episodes", "1", "--max-putts", "1"]
 
 
+def budgeted(check, budget):
+    """A Hypothesis test of `check(data)` with `budget`'s settings: the same check runs in the
+    default suite with a small budget and under -m slow with a large one."""
+    @budget
+    @given(data=st.data())
+    def test(data):
+        check(data)
+    return test
+
+
 def run_cli(argv) -> tuple[int, str, str]:
     """main(argv) with its output captured; a warning or an exception escaping main fails the test."""
     out, err = io.StringIO(), io.StringIO()
@@ -198,17 +208,8 @@ def check_greens(data) -> None:
             assert json.loads(out)["stop_reason"] in {"at_rest", "holed", "off_green", "timeout"}
 
 
-@FAST
-@given(st.data())
-def test_fuzzed_greens_putt_or_give_one_line(data):
-    check_greens(data)
-
-
-@pytest.mark.slow
-@SLOW
-@given(st.data())
-def test_fuzzed_greens_putt_or_give_one_line_long(data):
-    check_greens(data)
+test_fuzzed_greens_putt_or_give_one_line = budgeted(check_greens, FAST)
+test_fuzzed_greens_putt_or_give_one_line_long = pytest.mark.slow(budgeted(check_greens, SLOW))
 
 
 # ---- presets ---------------------------------------------------------------------------
@@ -240,17 +241,8 @@ def check_presets(data) -> None:
             assert out.startswith("putts per episode: 1\n")
 
 
-@FAST
-@given(st.data())
-def test_fuzzed_presets_train_or_give_one_line(data):
-    check_presets(data)
-
-
-@pytest.mark.slow
-@SLOW
-@given(st.data())
-def test_fuzzed_presets_train_or_give_one_line_long(data):
-    check_presets(data)
+test_fuzzed_presets_train_or_give_one_line = budgeted(check_presets, FAST)
+test_fuzzed_presets_train_or_give_one_line_long = pytest.mark.slow(budgeted(check_presets, SLOW))
 
 
 # ---- learned files ---------------------------------------------------------------------
@@ -260,7 +252,7 @@ LEARNED_PRESETS = ("thesis_2x2_3words", "tuned")
 
 @functools.cache
 def learned_file(preset: str) -> bytes:
-    """The bytes of a learned file saved after one putt with `preset` (made once per session)."""
+    """The bytes of a learned file saved after one putt with `preset` (made once, then reused)."""
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "learned.npz"
         code, _, err = run_cli([*TRAIN_ONE_PUTT, "--preset", preset, "--out", Path(folder) / "run", "--save", path])
@@ -333,14 +325,5 @@ def check_learned(data) -> None:
         assert_run_or_one_line(code, out, err)
 
 
-@FAST
-@given(data=st.data())
-def test_fuzzed_learned_files_load_or_give_one_line(data):
-    check_learned(data)
-
-
-@pytest.mark.slow
-@SLOW
-@given(data=st.data())
-def test_fuzzed_learned_files_load_or_give_one_line_long(data):
-    check_learned(data)
+test_fuzzed_learned_files_load_or_give_one_line = budgeted(check_learned, FAST)
+test_fuzzed_learned_files_load_or_give_one_line_long = pytest.mark.slow(budgeted(check_learned, SLOW))
