@@ -1,13 +1,20 @@
-"""Benchmark: putts per second on a fixed set of putts, beside the raw mj_step rate of the same model.
+"""Benchmark: putts per second on a fixed set of putts, with the cost of each phase of a putt.
 
     python scripts/bench_putts.py [--green single_hill] [--repeats 3] [--no-recording]
-        [--rerun-keep PATH.rrd] [--long N [--long-rate 40]]
+        [--table5-seeds K [--table5-putts N]] [--rerun-keep PATH.rrd] [--long N [--long-rate 40]]
 
-The raw rate replays the same physics steps per putt (the stroke at 1 ms, the strike at the
-scene's strike timestep, the skid and the roll on the tangent plane and on the heightfield near the cup, each
-with its integrator and timestep) as bare `mujoco.mj_step(model, data, n)` calls, with no checks,
-no sampling and no placing of the plane; the ratio "putt loop / raw" is the overhead of the putt
-loop. Reports medians over repeats.
+The putts: 16 on the bundled green (swings x aims around the hole), and with --table5-seeds the first
+N putts of the first episode of Table 5's K hilliest runs (seeds 0-499), as its agent plays them.
+
+The phase breakdown replays every physics step of those putts as a bare `mujoco.mj_step`: the putts
+are played once more in the Python loop (bit for bit the putts of the C kernel), each mj_step call's
+state (mjSTATE_INTEGRATION, the plane's placement included) and the model's settings for it are kept,
+and then each call is stepped again from its kept state with nothing else around it. So each phase's
+bare cost is that of the same steps from the same states, contacts and all: the stroke (1 ms), the
+strike (the strike timestep), the skid and the roll on the tangent plane, and the cup zone (the
+heightfields at the cup timestep). What the putt loop spends beyond them (placing the plane, the
+samples, the stop checks, the Python between) is the "loop" row; "putt loop / bare mj_step" is the
+putt loop's time over the bare steps' sum. Reports medians over repeats.
 
 Then the cost of recording (putter/views/recording/): the same putts, each logged with
 `Recorder.log_putt` to an .rrd file, at full rate and with --rerun-every 10; the time includes
@@ -37,6 +44,7 @@ import mujoco
 import numpy as np
 
 from putter.world.greens import load_green, resolve_green
+from putter.world.scene import PHASES
 from putter.world.sim import PuttSimulator
 
 # 16 putts of 1 to 5 m: swing speeds x directions around the hole's bearing
@@ -84,18 +92,126 @@ def time_recorded(sim: PuttSimulator, putts, path: Path, every: int) -> tuple[fl
     return end - start, static_bytes, path.stat().st_size, recorder.putts_recorded, in_recorder
 
 
-def time_raw(sim: PuttSimulator, steps: list[dict]) -> float:
-    """The same physics steps as the putts (per phase: integrator and timestep), with no checks;
-    the plane steps on the plane left where the reset put it (no placement)."""
-    model, data, scene = sim.model, sim.data, sim.scene
-    start = time.perf_counter()
-    for counts in steps:
-        sim.reset(1.0, 90.0)  # same start state as a putt, then bare stepping
-        for phase in ("stroke", "strike", "skid", "plane", "roll"):  # the putt's order (the plane before the cup)
-            if counts[phase]:
-                scene.enter(model, phase)
-                mujoco.mj_step(model, data, counts[phase])
-    return time.perf_counter() - start
+PHASE_NAMES = {"stroke": "stroke (1 ms)", "strike": "strike", "skid": "skid on the plane",
+               "plane": "roll on the plane", "roll": "cup zone (heightfields)"}
+
+
+def phase_of(sim: PuttSimulator) -> str:
+    """The putt's phase (Scene.enter) that the model is set for now."""
+    m, s = sim.model, sim.scene
+    on_plane = s.plane is not None and bool(m.geom_contype[s.plane_geom])
+    timesteps_s = {"stroke": s.timestep_s, "strike": s.strike_timestep_s, "roll": s.roll_timestep_s,
+                   "plane": s.plane_timestep_s, "skid": s.skid_timestep_s}
+    for phase in PHASES:
+        if (phase in ("plane", "skid")) == on_plane and m.opt.timestep == timesteps_s[phase]:
+            return phase
+    raise RuntimeError(f"no phase steps at {m.opt.timestep} s (on the plane: {on_plane})")
+
+
+class StepRecorder:
+    """Keeps every mj_step call of the putts played while it is installed: its phase, the model's
+    settings that the putt loop changes between phases (integrator, timestep, impratio, the
+    disabled actuators, the ball's friction, the contact switches), its state and its step count."""
+
+    SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+
+    def __init__(self, sim: PuttSimulator):
+        self.sim, self.calls, self.settings = sim, [], {}
+        self._step = mujoco.mj_step
+
+    def _settings(self) -> tuple:
+        m = self.sim.model
+        return (int(m.opt.integrator), float(m.opt.timestep), float(m.opt.impratio), int(m.opt.disableactuator),
+                tuple(m.geom_friction[self.sim.scene.ball_geom].tolist()), tuple(m.geom_contype.tolist()),
+                tuple(m.geom_conaffinity.tolist()))
+
+    def step(self, model, data, nstep: int = 1) -> None:
+        state = np.empty(mujoco.mj_stateSize(model, self.SPEC))
+        mujoco.mj_getState(model, data, state, self.SPEC)
+        key = self._settings()
+        self.settings.setdefault(key, len(self.settings))
+        self.calls.append((phase_of(self.sim), self.settings[key], state, nstep))
+        self._step(model, data, nstep)
+
+    def play(self, putts) -> None:
+        mujoco.mj_step = self.step  # putter.world.sim and .roll call mujoco.mj_step
+        try:
+            for swing, direction in putts:
+                self.sim.putt(swing, direction)
+        finally:
+            mujoco.mj_step = self._step
+
+    def replay(self) -> dict[str, list[float]]:
+        """Each kept call stepped again from its state: {phase: [steps, seconds]}."""
+        m, d, ball = self.sim.model, self.sim.data, self.sim.scene.ball_geom
+        by_index = {index: key for key, index in self.settings.items()}
+        costs = {phase: [0, 0.0] for phase in PHASES}
+        current = None
+        for phase, settings, state, nstep in self.calls:
+            if settings != current:
+                integrator, timestep, impratio, disabled, friction, contype, conaffinity = by_index[settings]
+                m.opt.integrator, m.opt.timestep, m.opt.impratio, m.opt.disableactuator = (
+                    integrator, timestep, impratio, disabled)
+                m.geom_friction[ball], m.geom_contype[:], m.geom_conaffinity[:] = friction, contype, conaffinity
+                current = settings
+            mujoco.mj_setState(m, d, state, self.SPEC)
+            start = time.perf_counter()
+            mujoco.mj_step(m, d, nstep)
+            costs[phase][1] += time.perf_counter() - start
+            costs[phase][0] += nstep
+        return costs
+
+
+def phase_breakdown(label: str, sim: PuttSimulator, putts, repeats: int) -> None:
+    """Print the cost of each phase of `putts` on `sim`, a simulator of the default scene settings
+    (the module's docstring says how)."""
+    loop_s = statistics.median(time_putts(sim, putts)[0] for _ in range(repeats))
+    python = PuttSimulator(sim.green, result_cache_size=0, compiled_roll=False)  # the same putts, bit for bit
+    recorder = StepRecorder(python)
+    recorder.play(putts)
+    replays = [recorder.replay() for _ in range(repeats)]
+    n = len(putts)
+    bare = {phase: (replays[0][phase][0], statistics.median(r[phase][1] for r in replays)) for phase in PHASES}
+    bare_s = sum(seconds for _, seconds in bare.values())
+    print(f"\n{label}: {n} putts, {loop_s / n * 1e3:.2f} ms a putt in the putt loop (median of {repeats})")
+    print("| phase | steps a putt | µs a step (bare mj_step) | ms a putt | share of the putt |")
+    print("|---|---|---|---|---|")
+    for phase in ("stroke", "strike", "skid", "plane", "roll"):
+        steps, seconds = bare[phase]
+        if steps:
+            print(f"| {PHASE_NAMES[phase]} | {steps / n:.0f} | {seconds / steps * 1e6:.1f} | {seconds / n * 1e3:.2f} "
+                  f"| {seconds / loop_s:.1%} |")
+    loop_only = loop_s - bare_s
+    print(f"| the loop beyond mj_step (plane placing, samples, stop checks, Python) | | | {loop_only / n * 1e3:.2f} "
+          f"| {loop_only / loop_s:.1%} |")
+    print(f"putt loop / bare mj_step of the same steps: {loop_s / bare_s:.3f}")
+
+
+def table5_putts(seeds: int, putts: int) -> list[tuple[PuttSimulator, list, str]]:
+    """The first `putts` putts of the first episode of Table 5's `seeds` hilliest runs (seeds 0-499),
+    the commands its agent gives, each with its green's simulator."""
+    from controllers.presets import load_preset
+    from putter.lab.experiments.runs import hilliest_first, random_green_for
+    from putter.lab.experiments.thesis import TABLE5
+    from putter.lab.training import make_agent, make_env
+
+    preset = load_preset(TABLE5.preset)
+    runs = []
+    for seed in hilliest_first(TABLE5, list(range(500)))[:seeds]:
+        green = random_green_for(seed)
+        sim = PuttSimulator(green, result_cache_size=0)
+        env, agent = make_env(green, preset, max_putts=putts, simulator=sim), make_agent(preset, sim, seed)
+        states, commands = env.reset().observation["states"], []
+        for _ in range(putts):
+            decisions = agent.act(states)
+            commands.append((decisions["strength"].command, decisions["direction"].command))
+            putt = env.putt(list(commands[-1]))
+            agent.learn(putt.feedback)
+            states = putt.feedback.states
+            if putt.last:
+                break
+        runs.append((sim, commands, f"Table 5 seed {seed} (hill {float(env.states[2]):.3f} m)"))
+    return runs
 
 
 def main() -> None:
@@ -104,24 +220,18 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-recording", action="store_true", help="skip the recording slowdown")
     parser.add_argument("--rerun-keep", metavar="PATH.rrd", default=None, help="keep the full-rate recording here")
+    parser.add_argument("--table5-seeds", type=int, default=0, metavar="K",
+                        help="also break down the putts of Table 5's K hilliest runs")
+    parser.add_argument("--table5-putts", type=int, default=30, metavar="N", help="putts of each of those runs")
     parser.add_argument("--long", type=int, default=0, metavar="N", help="also measure a long run of N putts")
     parser.add_argument("--long-rate", type=float, default=40.0, help="putts per second of wall time in --long")
     args = parser.parse_args()
     sim = PuttSimulator(load_green(resolve_green(args.green)), result_cache_size=0)  # repeats are timed too
     putts = fixed_putts(sim)
-    ours, raw = [], []
-    for _ in range(args.repeats):
-        seconds, steps = time_putts(sim, putts)
-        ours.append(seconds)
-        raw.append(time_raw(sim, steps))
-    total_steps = sum(sum(c.values()) for c in steps)
-    ours_s, raw_s = statistics.median(ours), statistics.median(raw)
-    print(f"green {args.green}: {len(putts)} putts, {total_steps} steps ({total_steps / len(putts):.0f} per putt)")
-    print(f"putt loop : {len(putts) / ours_s:7.1f} putts/s  {ours_s / len(putts) * 1e3:6.2f} ms/putt  "
-          f"{total_steps / ours_s / 1e3:6.1f} k steps/s")
-    print(f"raw mj_step: {len(putts) / raw_s:7.1f} putts/s  {raw_s / len(putts) * 1e3:6.2f} ms/putt  "
-          f"{total_steps / raw_s / 1e3:6.1f} k steps/s")
-    print(f"overhead ratio (putt loop / raw): {ours_s / raw_s:.3f}  (median of {args.repeats})")
+    phase_breakdown(f"green {args.green}", sim, putts, args.repeats)
+    if args.table5_seeds:
+        for run_sim, commands, label in table5_putts(args.table5_seeds, args.table5_putts):
+            phase_breakdown(label, run_sim, commands, args.repeats)
     if not args.no_recording:
         bench_recording(sim, putts, args)
     if args.long:

@@ -1,9 +1,9 @@
-/* The roll on the tangent plane, sample after sample, in C (putter/plane_roll.py drives it).
+/* The roll and the skid on the tangent plane, sample after sample, in C (putter/world/plane_roll.py drives it).
 
-   The same loop as putter.roll.Roll.run with Roll.step_sample on the plane (putter/roll.py), with the
+   The same loop as putter.world.roll.Roll.run with Roll.step_sample on the plane (putter/world/roll.py), with the
    same floating-point operations in the same order, so that its trajectories are bit-identical to
    the Python loop's (tests/test_plane_roll.py). For that it is compiled without FMA contraction
-   (-ffp-contract=off), and both take lengths as sqrt(dx dx + dy dy) (putter.roll.length), as
+   (-ffp-contract=off), and both take lengths as sqrt(dx dx + dy dy) (putter.world.roll.length), as
    C's hypot and Python's math.hypot round differently in the last bit.
 
    It knows nothing of MuJoCo's structs: it calls mj_step through a function pointer, and reads
@@ -22,18 +22,20 @@
 typedef void (*step_fn)(const void *model, void *data);
 
 /* Why roll_plane returned: the values of plane_roll.Stop. */
-enum { ZONE = 1, FULL, WARNED, BAD_STATE, HOLED, OFF_GREEN, AT_REST, TIMEOUT };
+enum { ZONE = 1, FULL, WARNED, BAD_STATE, HOLED, OFF_GREEN, AT_REST, TIMEOUT, SAMPLED };
 
 typedef struct {
     const double *grid[3];  /* the uncarved heights and their x and y gradients, rows along y */
     int64_t ncols, last_row, last_col;
     double x0, y0, cell_x, cell_y;
-    const uint8_t *mask;  /* putter.roll.OnGreenMask's grid, or NULL for the green's rectangle */
+    const uint8_t *mask;  /* putter.world.roll.OnGreenMask's grid, or NULL for the green's rectangle */
     int64_t mask_cols;
     double mask_scale_x, mask_scale_y, size_x, size_y;
     double hole_x, hole_y, zone_m, cup_radius_m, drop_z, floor_m, rest_speed_mps, time_limit_s;
-    int64_t rest_samples, sample_steps, plane_steps;
-    double timestep_s, plane_timestep_s;
+    int64_t rest_samples, sample_steps;
+    int64_t plane_steps;      /* the steps of a sample on the plane: rolling, or skidding at the skid timestep */
+    int64_t sample_limit;     /* return SAMPLED once this many rows are taken (the skid's slip is checked in Python) */
+    double timestep_s, plane_timestep_s;  /* the template's, and the plane phase's (the roll's or the skid's) */
 } Params;
 
 typedef struct {
@@ -44,11 +46,11 @@ typedef struct {
     const int32_t *warnings;                      /* MjData.warning.number ... */
     int64_t warning_stride, nwarnings;            /* ... its stride in int32s, its length */
     const double *arm_pos, *arm_quat;             /* the arm bodies' xpos (2 x 3) and xquat (2 x 4) */
-    double *times, *ball, *arm_pos_out, *arm_quat_out;  /* the samples' rows (putter.roll.Samples) */
+    double *times, *ball, *arm_pos_out, *arm_quat_out;  /* the samples' rows (putter.world.roll.Samples) */
     int64_t capacity;
 } State;
 
-/* putter.roll.length. */
+/* putter.world.roll.length. */
 static double length(double dx, double dy) { return sqrt(dx * dx + dy * dy); }
 
 /* TangentPlane.surface: (height, dh/dx, dh/dy) bilinearly interpolated, clamped to the grid. */
@@ -93,9 +95,10 @@ static int on_green(const Params *p, double x, double y) {
 }
 
 /* Roll on the plane while the ball cannot reach the cup zone within the next sample: place and
-   step, record the sample at row *n, then the stop checks of Roll.stop_after_sample. *still counts
-   the samples at rest so far and *time is the data's time; both are carried across calls.
-   BAD_STATE means that one of stop_after_sample's SimulationError checks fails on the state left. */
+   step, record the sample at row *n, then the stop checks of Roll.stop_after_sample, until a stop or
+   sample_limit rows. *still counts the samples at rest so far and *time is the data's time; both are
+   carried across calls. BAD_STATE means that one of stop_after_sample's SimulationError checks fails
+   on the state left. */
 int roll_plane(const Params *p, State *s, int64_t *n, int64_t *still, double *time) {
     for (;;) {
         double x = s->qpos[0], y = s->qpos[1];
@@ -128,6 +131,7 @@ int roll_plane(const Params *p, State *s, int64_t *n, int64_t *still, double *ti
         *still = sqrt(vx * vx + vy * vy + vz * vz) < p->rest_speed_mps ? *still + 1 : 0;
         if (*still >= p->rest_samples) return AT_REST;
         if (*time >= p->time_limit_s) return TIMEOUT;
+        if (*n >= p->sample_limit) return SAMPLED;
     }
 }
 
@@ -135,7 +139,7 @@ int64_t params_size(void) { return sizeof(Params); }
 int64_t state_size(void) { return sizeof(State); }
 
 /* A module with no Python functions: setuptools builds and places this file as an extension, and
-   putter/plane_roll.py loads roll_plane from it with ctypes. */
+   putter/world/plane_roll.py loads roll_plane from it with ctypes. */
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_plane_roll", NULL, -1, NULL};
 
 PyMODINIT_FUNC PyInit__plane_roll(void) { return PyModule_Create(&module); }

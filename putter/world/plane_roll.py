@@ -1,11 +1,14 @@
-"""The driver of the roll on the tangent plane in C (putter/world/_plane_roll.c), for putter.world.roll.Roll.
+"""The driver of the roll and the skid on the tangent plane in C (putter/world/_plane_roll.c), for
+putter.world.roll.Roll.
 
-Away from the cup, a putt's time is its roll on the tangent plane: one RK4 step per 10 ms sample,
-with the plane placed before it, a trajectory sample and the stop checks after it. In Python that
-loop costs as much again as MuJoCo's step. The C kernel runs the same loop, bit for bit, for as
-many samples as the ball stays clear of the cup zone, and hands back why it stopped; the Python
-loop (putter.world.roll) takes the samples near the cup and the heightfield roll, and all of them
-where the kernel was not built.
+Away from the cup, a putt's time is its skid and its roll on the tangent plane: one RK4 step per
+10 ms sample rolling, twenty at the skid timestep skidding, each with the plane placed before it,
+a trajectory sample and the stop checks after it. In Python that loop costs as much again as
+MuJoCo's steps. The C kernel runs the same loop, bit for bit: rolling, for as many samples as the
+ball stays clear of the cup zone; skidding, one sample at a time, as the skid's end is read from
+MuJoCo's contacts in Python (Roll.slipping). It hands back why it stopped; the Python loop
+(putter.world.roll) takes the samples near the cup and the heightfield roll, and all of them where
+the kernel was not built.
 
 `pip install -e .` builds the kernel (setup.py, optional: without a C compiler the install goes
 on, `KERNEL` is None, and the simulator rolls in Python: the same results, a putt about a
@@ -39,6 +42,7 @@ class Stop(enum.IntEnum):
     OFF_GREEN = 6
     AT_REST = 7
     TIMEOUT = 8
+    SAMPLED = 9  # the samples asked for are taken (a skid's one sample)
 
 
 class _Params(ctypes.Structure):
@@ -48,7 +52,7 @@ class _Params(ctypes.Structure):
                 ("size_x", _D), ("size_y", _D),
                 ("hole_x", _D), ("hole_y", _D), ("zone_m", _D), ("cup_radius_m", _D), ("drop_z", _D),
                 ("floor_m", _D), ("rest_speed_mps", _D), ("time_limit_s", _D),
-                ("rest_samples", _I64), ("sample_steps", _I64), ("plane_steps", _I64),
+                ("rest_samples", _I64), ("sample_steps", _I64), ("plane_steps", _I64), ("sample_limit", _I64),
                 ("timestep_s", _D), ("plane_timestep_s", _D)]
 
 
@@ -115,7 +119,8 @@ class CompiledPlaneRoll:
             p.mask_scale_x, p.mask_scale_y = mask_scale
         p.size_x, p.size_y = size
         p.hole_x, p.hole_y = roll.hole_m
-        p.cup_radius_m, p.sample_steps, p.plane_steps = cup_radius_m, sample_steps, roll.plane_steps
+        p.cup_radius_m, p.sample_steps = cup_radius_m, sample_steps
+        self._plane_steps = {"plane": roll.plane_steps, "skid": roll.skid_steps}
         self._drop_depth_m = drop_depth_m
         d = roll.data
         st = self._state = _State()
@@ -129,15 +134,18 @@ class CompiledPlaneRoll:
         st.warning_stride, st.nwarnings = warnings.strides[0] // warnings.itemsize, len(warnings)
         self._count, self._still, self._time = _I64(), _I64(), _D()
 
-    def run(self, samples, *, still: int, rest_speed_mps: float, time_limit_s: float,
+    def run(self, samples, *, phase: str, still: int, rest_speed_mps: float, time_limit_s: float,
             rest_samples: int) -> tuple[Stop, int]:
-        """Roll on the plane (the model switched onto it), recording into `samples`
+        """Roll (`phase` "plane") or skid ("skid": one sample, then Stop.SAMPLED) on the plane, the
+        model switched onto it for that phase (Scene.enter), recording into `samples`
         (putter.world.roll.Samples), with `still` of the `rest_samples` that stop the roll at rest so
         far. Returns why it stopped and the samples at rest then."""
         p, st, s, d = self._params, self._state, self._scene, self._data
         # the scene's settings are read on every call, as the Python loop does
         p.zone_m, p.floor_m, p.drop_z = s.cup_zone_radius_m, s.floor_height_m, s.rim_height_m - self._drop_depth_m
-        p.timestep_s, p.plane_timestep_s = s.timestep_s, s.plane_timestep_s
+        p.timestep_s = s.timestep_s
+        p.plane_timestep_s = s.plane_timestep_s if phase == "plane" else s.skid_timestep_s
+        p.plane_steps = self._plane_steps[phase]
         p.rest_speed_mps, p.time_limit_s, p.rest_samples = rest_speed_mps, time_limit_s, rest_samples
         ball_qpos, arm_xpos, arm_xquat = samples.sources
         if _address(ball_qpos) != st.qpos:
@@ -147,10 +155,11 @@ class CompiledPlaneRoll:
         while True:
             st.times, st.ball, st.arm_pos_out, st.arm_quat_out = (_address(a) for a in samples.buffers())
             st.capacity, self._count.value = samples.capacity, samples.count
+            p.sample_limit = samples.count + 1 if phase == "skid" else np.iinfo(np.int64).max
             before = samples.count
             stop = Stop(self._roll(p, st, self._count, self._still, self._time))
             samples.count = self._count.value
-            samples.steps["plane"] += (samples.count - before) * p.plane_steps
+            samples.steps[phase] += (samples.count - before) * p.plane_steps
             if stop is Stop.WARNED:
                 return stop, self._still.value  # MuJoCo may have reset the data, and its time
             if self._time.value != d.time:

@@ -5,7 +5,8 @@ The roll has two implementations of its loop on the tangent plane, kept bit for 
 
 * the Python loop here (`Roll.step_sample`, then `Roll.stop_after_sample`), and
 * the C kernel in putter/world/_plane_roll.c, driven by putter/world/plane_roll.py, which runs the same
-  loop for as many samples as the ball stays clear of the cup zone.
+  loop for as many samples as the ball stays clear of the cup zone (a skidding ball's one sample at
+  a time, its slip checked here between them).
 
 The Python loop stays as the production fallback rather than moving into the tests: the kernel
 is an optional extension (setup.py), so an install without a C compiler still plays every putt,
@@ -151,7 +152,8 @@ class Roll:
     sample rolls on the plane while the ball cannot reach the cup zone within it, and on the
     heightfields otherwise; with `compiled` and the kernel built, the plane's samples roll in C. While
     the ball skids (`skidding`: from the strike until its contact point stops slipping) it steps on
-    the plane at the scene's skid timestep, in Python, with the friction of a skid (`set_skidding`).
+    the plane at the scene's skid timestep (in C too, a sample at a time), with the friction of a skid
+    (`set_skidding`).
 
     Args:
       scene, data: the scene and the data its putts step.
@@ -264,10 +266,15 @@ class Roll:
         still, reason = 0, None
         try:
             while reason is None:
-                if self._kernel is not None and not self.skidding and self._clear_of_the_cup_zone():
-                    if self.phase != "plane":
-                        self._switch("plane")
-                    kernel_stop, still = self._kernel.run(samples, still=still, **stop)
+                if self._kernel is not None and self._clear_of_the_cup_zone():
+                    phase = "skid" if self.skidding else "plane"
+                    if self.phase != phase:
+                        self._switch(phase)
+                    kernel_stop, still = self._kernel.run(samples, phase=phase, still=still, **stop)
+                    if phase == "skid" and kernel_stop is not Stop.ZONE:  # a sample was stepped: as step_sample
+                        self._end_a_finished_skid()
+                    if kernel_stop is Stop.SAMPLED:
+                        continue
                     if kernel_stop in _KERNEL_STOPS:
                         reason = _KERNEL_STOPS[kernel_stop]
                         break
@@ -338,6 +345,10 @@ class Roll:
                 mujoco.mj_step(m, d)
             steps[phase] += count
         check_health(d)
+        self._end_a_finished_skid()
+
+    def _end_a_finished_skid(self) -> None:
+        """After a sample: a skid whose contact point no longer slips gives way to the roll."""
         if self.skidding and not self.slipping():
             self.set_skidding(False)
 
