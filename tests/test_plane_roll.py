@@ -56,6 +56,26 @@ def test_compiled_roll_is_bit_identical_to_the_python_loop(green_name, swings):
 
 
 @needs_kernel
+def test_the_kernel_steps_the_skid_and_the_roll_away_from_the_cup(short_flat_sim, monkeypatch):
+    """Away from the cup zone no sample is stepped in Python: the skid's samples run in the kernel too,
+    one at a time, with the skid's steps and timestep."""
+    from putter.world.roll import Roll
+
+    python_samples, step_sample = [], Roll.step_sample
+
+    def counted(roll, steps):
+        python_samples.append(roll._clear_of_the_cup_zone())  # a sample the Python loop steps: where?
+        step_sample(roll, steps)
+
+    monkeypatch.setattr(Roll, "step_sample", counted)
+    result = short_flat_sim.putt(2.0, 0.0)  # across the green, far from the hole
+    assert result.step_counts["skid"] > 0 and result.step_counts["plane"] > 0
+    assert result.step_counts["skid"] % short_flat_sim.roll.skid_steps == 0
+    assert not any(python_samples)
+    assert result.step_counts["skid"] * short_flat_sim.scene.skid_timestep_s > 0.05  # a skid of a tenth of a second
+
+
+@needs_kernel
 def test_a_holed_putt_crosses_the_cup_zone_the_same_way(short_flat_sim):
     python = PuttSimulator(short_flat_sim.green, compiled_roll=False)
     a, b = short_flat_sim.putt(1.1, 90.0), python.putt(1.1, 90.0)
