@@ -1,15 +1,16 @@
 """Physics checked against physical facts: stimpmeter, cup capture, straight rolls, the arm, the strike,
-the skid and the roll on inclines."""
+the skid, the roll on inclines and the break across a side slope."""
 
 import mujoco
 import numpy as np
 import pytest
 
 from controllers.conventions import stimp_decel_mps2, wrap_deg
-from putter.world.probes import (arrive_at_cup, back_edge_throw_m, capture_speed_mps, chord_capture_mps, flat_green,
-                                 free_fall_capture_mps, free_head_launch_ratio, incline_rolls_m,
-                                 rolling_sphere_rolls_m, straight_roll_drift_m, strike_effective_mass_kg,
-                                 strike_restitution, watch_roll, widest_drop_offset_m)
+from putter.world.probes import (SIDE_SLOPE_RELEASE_M, arrive_at_cup, back_edge_throw_m, capture_speed_mps,
+                                 chord_capture_mps, flat_green, free_fall_capture_mps, free_head_launch_ratio,
+                                 incline_rolls_m, rolling_sphere_rolls_m, rolling_sphere_side_roll_m, side_slope_roll,
+                                 straight_roll_drift_m, strike_effective_mass_kg, strike_restitution, watch_roll,
+                                 widest_drop_offset_m)
 from putter.world.rules import BALL_MASS_KG, BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
 from putter.world.scene import ROLL_CONTACTS, SceneSettings
 from putter.world.sim import PuttSimulator, StopReason
@@ -233,3 +234,29 @@ def test_the_two_way_stimp_on_a_slope_reads_the_flat_stimp():
     """The USGA's reading on a slope, 2 up down / (up + down), is the green's stimp, within 1 %."""
     up, down = incline_rolls_m(0.02, speed_mps=STIMP_LAUNCH_SPEED_MPS)
     assert 2 * up * down / (up + down) / FOOT_M == pytest.approx(10.0, rel=0.01)
+
+
+@pytest.mark.parametrize("slope, stimp_ft", [(0.01, 10.0), (0.02, 10.0), (0.03, 10.0), (0.03, 7.0), (0.03, 13.0)])
+def test_breaks_across_a_side_slope_as_a_rolling_sphere(slope, stimp_ft):
+    """Released in pure roll at 1.83 m/s level across a plane of `slope`, the ball stops where the
+    point-mass rolling sphere's integration stops, its break downhill and its roll along the
+    release each within 1 % (measured within 0.45 % and 0.03 %); mu from the flat's stimp
+    deceleration, as for the inclines."""
+    result = side_slope_roll(slope, speed_mps=STIMP_LAUNCH_SPEED_MPS, stimp_ft=stimp_ft)
+    assert result.stop_reason is StopReason.AT_REST
+    along, downhill = (result.final_position_m[:2] - SIDE_SLOPE_RELEASE_M) * (1.0, -1.0)
+    expected = rolling_sphere_side_roll_m(slope, speed_mps=STIMP_LAUNCH_SPEED_MPS,
+                                          flat_decel_mps2=stimp_decel_mps2(stimp_ft))
+    assert downhill == pytest.approx(expected[1], rel=0.01)
+    assert along == pytest.approx(expected[0], rel=0.01)
+
+
+def test_the_side_slope_reference_by_hand():
+    """On the flat the integration is the straight stimp roll, v^2 / 2a; across a slope it breaks
+    downhill, more on a steeper slope, and a point on its path is where the path's time puts it."""
+    flat = rolling_sphere_side_roll_m(0.0, speed_mps=STIMP_LAUNCH_SPEED_MPS, flat_decel_mps2=stimp_decel_mps2(10.0))
+    assert flat[0] == pytest.approx(10.0 * FOOT_M, rel=1e-6) and flat[1] == 0.0
+    breaks = [rolling_sphere_side_roll_m(s, speed_mps=1.0, flat_decel_mps2=0.5)[1] for s in (0.01, 0.02)]
+    assert 0.0 < breaks[0] < breaks[1]
+    on_path = rolling_sphere_side_roll_m(0.0, speed_mps=1.0, flat_decel_mps2=0.5, times_s=[1.0, 5.0])
+    np.testing.assert_allclose(on_path, [[0.75, 0.0], [1.0, 0.0]], atol=1e-6)  # v t - a t^2 / 2, then the stop

@@ -253,3 +253,52 @@ def rolling_sphere_rolls_m(slope: float, *, speed_mps: float, flat_decel_mps2: f
     mu = flat_decel_mps2 / (5.0 / 7.0 * gravity_mps2)
     up, down = (5.0 / 7.0 * gravity_mps2 * (math.sin(angle) * sign + mu * math.cos(angle)) for sign in (1.0, -1.0))
     return speed_mps**2 / (2 * up), speed_mps**2 / (2 * down)
+
+
+SIDE_SLOPE_GREEN_M = (5.5, 3.5)  # sloped_green's size for side_slope_roll: 5 m across the slope, 2.5 m below the release
+SIDE_SLOPE_RELEASE_M = (0.5, 2.5)  # 0.5 m below the shelf, released along +x, across the slope
+
+
+def side_slope_roll(slope: float, *, speed_mps: float, stimp_ft: float = 10.0, settings=None):
+    """A ball released in pure roll at `speed_mps` along +x, level across a plane of `slope` that
+    rises along +y (sloped_green, SIDE_SLOPE_GREEN_M), from SIDE_SLOPE_RELEASE_M; the putt's result
+    (a putter.world.sim.PuttResult; `settings`: the scene's, by default SceneSettings()). Its break is how far downhill (-y) of the release it stops."""
+    from putter.world.scene import SceneSettings
+    from putter.world.sim import PuttSimulator
+
+    sim = PuttSimulator(sloped_green(slope, size_m=SIDE_SLOPE_GREEN_M, stimp_ft=stimp_ft),
+                        settings=settings or SceneSettings())
+    return sim.release(SIDE_SLOPE_RELEASE_M, (speed_mps, 0.0))
+
+
+def rolling_sphere_side_roll_m(slope: float, *, speed_mps: float, flat_decel_mps2: float, times_s=None,
+                               gravity_mps2: float = GRAVITY_MPS2) -> np.ndarray:
+    """The reference for `side_slope_roll`, by integration: a point-mass solid sphere released
+    rolling at `speed_mps` level across an incline of angle a, accelerated downhill by 5/7 g sin a
+    and braked against its velocity by a rolling resistance of 5/7 g mu cos a, mu from the flat's
+    deceleration as in `rolling_sphere_rolls_m` (scipy's DOP853 in the plane's coordinates, until
+    the speed falls to 1 um/s; a ball stops on any slope under mu). Returns (along, break): the
+    horizontal distances along the release and downhill of it, where it stops, or (n, 2) at each of
+    `times_s` after the release (the stop after it has stopped)."""
+    from scipy.integrate import solve_ivp
+
+    angle = math.atan(slope)
+    push, brake = 5.0 / 7.0 * gravity_mps2 * math.sin(angle), flat_decel_mps2 * math.cos(angle)
+
+    def accelerate(_, state):  # state: along, downhill (both in the plane), their speeds
+        speed = math.hypot(state[2], state[3])
+        return [state[2], state[3], -brake * state[2] / speed, push - brake * state[3] / speed]
+
+    def stopped(_, state):
+        return math.hypot(state[2], state[3]) - 1e-6
+
+    stopped.terminal, stopped.direction = True, -1
+    path = solve_ivp(accelerate, (0.0, 10.0 * speed_mps / (brake - push)), [0.0, 0.0, speed_mps, 0.0],
+                     method="DOP853", rtol=1e-11, atol=1e-12, events=stopped, dense_output=True)
+    if path.status != 1:
+        raise RuntimeError(f"the side-slope roll did not stop: {path.message}")
+    stop_s = float(path.t_events[0][0])
+    to_horizontal = np.array([1.0, math.cos(angle)])
+    if times_s is None:
+        return path.y_events[0][0][:2] * to_horizontal
+    return path.sol(np.minimum(np.asarray(times_s, float), stop_s))[:2].T * to_horizontal
