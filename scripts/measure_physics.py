@@ -1,4 +1,4 @@
-"""Measure the physical world's figures: stimp, cup capture, straight rolls, the arm, rest on slopes.
+"""Measure the physical world's figures: stimp, cup capture, straight rolls, the arm, breaks, rest on slopes.
 
     python scripts/measure_physics.py                      # every section (about a minute on 2 cores)
     python scripts/measure_physics.py --only capture       # one section (repeat --only for more)
@@ -30,9 +30,10 @@ import numpy as np
 
 from controllers.conventions import bearing_deg, stimp_decel_mps2, wrap_deg
 from putter.world.greens import load_green, resolve_green
-from putter.world.probes import (ARRIVAL_LEAD_M, HOLMES_CAPTURE_MPS, arrive_at_cup, back_edge_throw_m,
-                                 capture_speed_mps, chord_capture_mps, flat_green, free_fall_capture_mps,
-                                 free_head_launch_ratio, incline_rolls_m, rolling_sphere_rolls_m, sloped_green,
+from putter.world.probes import (ARRIVAL_LEAD_M, HOLMES_CAPTURE_MPS, SIDE_SLOPE_GREEN_M, SIDE_SLOPE_RELEASE_M,
+                                 arrive_at_cup, back_edge_throw_m, capture_speed_mps, chord_capture_mps, flat_green,
+                                 free_fall_capture_mps, free_head_launch_ratio, incline_rolls_m,
+                                 rolling_sphere_rolls_m, rolling_sphere_side_roll_m, side_slope_roll, sloped_green,
                                  straight_roll_drift_m, straight_roll_speed_mps, strike_effective_mass_kg,
                                  strike_restitution, unit, watch_roll, widest_drop_offset_m)
 from putter.world.rules import BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
@@ -559,6 +560,41 @@ def section_roll(bounds: Bounds, args) -> None:
                  f"worst {100 * max(map(abs, errors)):.2f} %", max(map(abs, errors)) <= 0.01)
 
 
+def section_break(bounds: Bounds, args) -> None:
+    print(f"Released in pure roll at 1.83 m/s level (+x) across planes of constant slope rising along +y "
+          f"({SIDE_SLOPE_GREEN_M[0]:g} x {SIDE_SLOPE_GREEN_M[1]:g} m, from {SIDE_SLOPE_RELEASE_M} m), on the "
+          "default tangent-plane roll, against a point-mass rolling sphere integrated to its stop "
+          "(putter.world.probes.rolling_sphere_side_roll_m: 5/7 g sin a downhill, 5/7 g mu cos a against the "
+          "velocity, mu from the flat's stimp deceleration as for the inclines). Break: how far downhill of the "
+          "release it stops. Path: the largest distance between the ball and the integration at the same time, "
+          "over its 10 ms samples. Last column: the break against the same integration with mu = mu_r / r, "
+          "the scene's rolling friction over the ball's radius (uncalibrated theory).\n")
+    rows, errors = [], []
+    for stimp in (7.0, 10.0, 13.0):
+        for slope in (0.01, 0.02, 0.03):
+            result = side_slope_roll(slope, speed_mps=STIMP_LAUNCH_SPEED_MPS, stimp_ft=stimp)
+            path = (result.ball_positions_m[:, :2] - SIDE_SLOPE_RELEASE_M) * (1.0, -1.0)
+            decel = stimp_decel_mps2(stimp)
+            along, downhill = rolling_sphere_side_roll_m(slope, speed_mps=STIMP_LAUNCH_SPEED_MPS, flat_decel_mps2=decel)
+            reference = rolling_sphere_side_roll_m(slope, speed_mps=STIMP_LAUNCH_SPEED_MPS, flat_decel_mps2=decel,
+                                                   times_s=result.times_s - result.times_s[0])
+            theory = rolling_sphere_side_roll_m(slope, speed_mps=STIMP_LAUNCH_SPEED_MPS,
+                                                flat_decel_mps2=5 / 7 * GRAVITY * rolling_friction_for_stimp(stimp)
+                                                / BALL_RADIUS_M)
+            rests = result.stop_reason is StopReason.AT_REST
+            break_error, along_error = path[-1, 1] / downhill - 1, path[-1, 0] / along - 1
+            errors += [abs(break_error), abs(along_error)] if rests else [math.inf]
+            rows.append((f"{stimp:g}", f"{100 * slope:g} %", result.stop_reason.value,
+                         f"{path[-1, 1]:.4f} ({downhill:.4f})", f"{100 * break_error:+.2f} %",
+                         f"{path[-1, 0]:.4f} ({along:.4f})", f"{100 * along_error:+.3f} %",
+                         f"{1000 * np.hypot(*(path - reference).T).max():.1f}",
+                         f"{100 * (path[-1, 1] / theory[1] - 1):+.2f} %"))
+    table(("stimp (ft)", "slope", "stop", "break (m) (integration)", "error", "roll along the release (m) "
+           "(integration)", "error", "path, largest gap (mm)", "break vs mu_r / r"), rows)
+    bounds.check("break and roll across 1–3 % side slopes within 1 % of the integration (stimp 7, 10, 13)",
+                 f"worst {100 * max(errors):.2f} %", max(errors) <= 0.01)
+
+
 DIRECTIONS_DEG = (-180.0, -150.0, -120.0, -90.0, -60.0, -30.0, -5.0, 0.0, 30.0, 45.0, 60.0, 90.0, 123.07,
                   150.0, 179.0, 180.0)
 
@@ -660,6 +696,7 @@ SECTIONS = {
     "drift": ("5. Straight rolls on a flat green", section_drift),
     "swing": ("6. Swing command → launch speed", section_swing),
     "roll": ("6b. The skid and the roll: slip, skid share, inclines", section_roll),
+    "break": ("6c. The break across a side slope", section_break),
     "direction": ("7. Direction at separation", section_direction),
     "slope": ("8. At rest on a slope", section_slope),
 }
