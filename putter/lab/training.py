@@ -88,6 +88,27 @@ def run_training(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_lo
     feedback per putt; `putt_log(record, result)` gets every putt.
     `done`: the episodes already played (the agent holding what it learned in them), continued from;
     `on_episode_end(result so far)` is called after each episode."""
+    training = training_putts(env, agent, episodes=episodes, putt_log=putt_log, recorder=recorder, progress=progress,
+                              done=done, on_episode_end=on_episode_end)
+    return play_training(training, env.simulator.putt)
+
+
+def play_training(training, play) -> TrainingResult:
+    """Drive `training` (a `training_putts` generator) to its end, each putt it asks for played by
+    `play(swing_radps, direction_deg)`; its TrainingResult."""
+    try:
+        command = next(training)
+        while True:
+            command = training.send(play(*command))
+    except StopIteration as stop:
+        return stop.value
+
+
+def training_putts(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_log=None, recorder=None,
+                   progress: bool = False, done: TrainingResult | None = None, on_episode_end=None):
+    """`run_training` a putt at a time, for whoever plays the putts (putter.lab.lockstep plays many
+    runs' putts at once): a generator that yields each putt's command (swing_radps, direction_deg),
+    is sent the simulator's PuttResult of it, learns from it, and returns the TrainingResult."""
     putts_per_episode = list(done.putts_per_episode) if done else []
     holed_per_episode = list(done.holed_per_episode) if done else []
     putt_index = sum(putts_per_episode)
@@ -97,7 +118,8 @@ def run_training(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_lo
         putts = 0
         while True:
             decisions = agent.act(states)
-            putt = env.putt([decisions["strength"].command, decisions["direction"].command])
+            command = env.command([decisions["strength"].command, decisions["direction"].command])
+            putt = env.after_putt((yield command))
             result = putt.result
             putts += 1
             desired = agent.learn(putt.feedback)

@@ -41,9 +41,18 @@ class PuttingEnv(dm_env.Environment):
     def putt(self, action) -> PuttStep:
         """Play one putt of the episode begun by reset(): its result, its feedback and whether it ends
         the episode. After the episode's last putt, reset() comes first (RuntimeError otherwise)."""
+        return self.after_putt(self.simulator.putt(*self.command(action)))
+
+    def command(self, action) -> tuple[float, float]:
+        """`putt` in two halves, for a caller that plays the putt itself: the simulator's command
+        (swing_radps, direction_deg) of `action`, then `after_putt` of its result."""
         if self._needs_reset:
             raise RuntimeError("putt: the episode has ended or not begun; call reset() first")
-        putt = self.task.after_putt(self.simulator.putt(*self.task.command(action)))
+        return self.task.command(action)
+
+    def after_putt(self, result) -> PuttStep:
+        """The PuttStep of `result`, the simulator's putt of `command`'s command."""
+        putt = self.task.after_putt(result)
         self._needs_reset = putt.last
         return putt
 

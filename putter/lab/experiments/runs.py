@@ -43,13 +43,18 @@ def hilliest_first(experiment, seeds: list[int]) -> list[int]:
     return sorted(seeds, key=lambda seed: -draw_green(np.random.default_rng([seed, 0])).hill_height_m)
 
 
-def train_on(green, preset, agent_seed: int, *, episodes: int, max_putts: int, agent=None, putt_log=None,
-             recorder=None):
+def trainee(green, preset, agent_seed: int, *, max_putts: int, agent=None):
+    """(env, agent) of a run on `green`: its own simulator, and a fresh agent from `agent_seed` unless `agent`."""
     simulator = PuttSimulator(green)
     env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
-    agent = agent or make_agent(preset, simulator, agent_seed)
+    return env, agent or make_agent(preset, simulator, agent_seed)
+
+
+def train_on(green, preset, agent_seed: int, *, episodes: int, max_putts: int, agent=None, putt_log=None,
+             recorder=None):
+    env, agent = trainee(green, preset, agent_seed, max_putts=max_putts, agent=agent)
     if recorder is not None:
-        recorder.log_green(green, simulator.scene)
+        recorder.log_green(green, env.simulator.scene)
     return run_training(env, agent, episodes=episodes, putt_log=putt_log, recorder=recorder), agent, env
 
 
@@ -73,7 +78,7 @@ def run_one(experiment, seed: int, *, preset_name: str | None = None, learned: b
         for index in range(1, experiment.pretrain_greens + 1):
             _, agent, _ = train_on(random_green_for(seed, index), preset, seed, episodes=1, max_putts=max_putts,
                                    agent=agent)
-    green = load_green(resolve_green(experiment.green)) if experiment.green else random_green_for(seed)
+    green = measured_green(experiment, seed)
     if method in PEERS:
         return peer_row(method, seed, green, preset, max_putts=max_putts, started=start)
     if rerun_path is None:
@@ -86,11 +91,22 @@ def run_one(experiment, seed: int, *, preset_name: str | None = None, learned: b
                            recording_name=f"seed {seed}" + (f", {variant}" if variant else "")) as recorder:
             result, _, env = train_on(green, preset, seed, episodes=episodes, max_putts=max_putts, agent=agent,
                                       recorder=recorder)
+    return run_row(seed, result, env, started=start)
+
+
+def measured_green(experiment, seed: int):
+    """The green a run of `experiment` is measured on: its fixed green, or the seed's random green."""
+    return load_green(resolve_green(experiment.green)) if experiment.green else random_green_for(seed)
+
+
+def run_row(seed: int, result, env, *, started: float) -> dict:
+    """The runs.csv row of the run `seed` that trained to `result` on `env` (its `seconds` since `started`)."""
+    green = env.green
     return {"seed": seed, "first_episode_putts": result.first_episode_putts, "total_putts": result.total_putts,
             "holed_in_episode": result.holed_in_episode or "", "putts_before_first_hole":
                 result.putts_before_first_hole or "", "putts_per_episode": ";".join(map(str, result.putts_per_episode)),
             "putt_length_m": round(green.putt_length_m, 4), "stimp_ft": round(green.stimp_ft, 3),
-            "hill_height": round(float(env.states[2]), 4), "seconds": round(time.perf_counter() - start, 2)}
+            "hill_height": round(float(env.states[2]), 4), "seconds": round(time.perf_counter() - started, 2)}
 
 
 def read_runs(csv_path: Path) -> list[dict]:

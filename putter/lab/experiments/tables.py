@@ -10,8 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from controllers.presets import load_preset
-from putter.lab.experiments.runs import random_green_for, train_on
-from putter.world.greens import load_green, resolve_green
+from putter.lab.experiments.runs import measured_green, train_on
 
 
 def summarise(rows: list[dict]) -> dict:
@@ -56,7 +55,7 @@ def write_summary(out: Path, experiment, rows: list[dict], *, preset_name: str) 
 def first_episode_paths(experiment, seed: int, **run_options) -> tuple[object, list[np.ndarray]]:
     """Re-run one seed (runs are deterministic) and keep the ball's paths of its first episode."""
     preset = load_preset(run_options.get("preset_name") or experiment.preset)
-    green = load_green(resolve_green(experiment.green)) if experiment.green else random_green_for(seed)
+    green = measured_green(experiment, seed)
     paths: list[np.ndarray] = []
 
     def keep(record, result):
