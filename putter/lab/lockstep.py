@@ -70,12 +70,14 @@ class ThreadBackend:
 @dataclasses.dataclass
 class LockstepReport:
     """What a lockstep experiment did: its rows (in the order the runs finished), the putts in each
-    batch, and the seconds spent playing batches and between them (learning, and building the runs that start)."""
+    batch, and the seconds spent playing batches, building the runs (their scenes and agents) and
+    learning between the batches."""
 
     rows: list[dict]
     batch_putts: list[int]
     physics_s: float = 0.0
-    between_s: float = 0.0
+    building_s: float = 0.0
+    learning_s: float = 0.0
 
     @property
     def putts(self) -> int:
@@ -116,27 +118,31 @@ def run_lockstep(experiment, seeds: Sequence[int], backend: PuttBackend, *, widt
     options = dict(episodes=episodes or experiment.episodes, max_putts=max_putts or experiment.max_putts)
     waiting = list(seeds)
     report = LockstepReport(rows=[], batch_putts=[])
-    between_since = time.perf_counter()
-    running = [_start(experiment, waiting.pop(0), preset, **options) for _ in range(min(width, len(waiting)))]
+
+    def start_next() -> _Run:
+        started = time.perf_counter()
+        run = _start(experiment, waiting.pop(0), preset, **options)
+        report.building_s += time.perf_counter() - started
+        return run
+
+    running = [start_next() for _ in range(min(width, len(waiting)))]
     while running:
         played = time.perf_counter()
-        report.between_s += played - between_since
         results = backend.play([Putt(run.env.simulator, *run.command) for run in running])
-        between_since = time.perf_counter()
-        report.physics_s += between_since - played
+        learning = time.perf_counter()
+        report.physics_s += learning - played
         report.batch_putts.append(len(running))
-        still = []
+        still, finished = [], 0
         for run, result in zip(running, results):
             try:
                 run.command = run.training.send(result)
                 still.append(run)
             except StopIteration as stop:
+                finished += 1
                 row = run_row(run.seed, stop.value, run.env, started=run.started)
                 report.rows.append(row)
                 if on_row is not None:
                     on_row(row)
-                if waiting:
-                    still.append(_start(experiment, waiting.pop(0), preset, **options))
-        running = still
-    report.between_s += time.perf_counter() - between_since
+        report.learning_s += time.perf_counter() - learning
+        running = still + [start_next() for _ in range(min(finished, len(waiting)))]
     return report
