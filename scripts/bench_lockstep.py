@@ -170,14 +170,17 @@ def probe_phases(args, experiment) -> None:
     for _ in range(args.repeats):
         fresh = [(PuttSimulator(simulator.green, result_cache_size=0), commands) for simulator, commands in played]
         clock = PhaseClock([simulator for simulator, _ in fresh])
+        counted = defaultdict(int)  # the results' own step_counts
         with clock.installed():
             for simulator, commands in fresh:
                 for command in commands:
-                    simulator.putt(*command)
+                    for phase, steps in simulator.putt(*command).step_counts.items():
+                        counted[phase] += steps
         clocks.append(clock)
     putts = sum(len(c) for _, c in played)
+    agree = all(clocks[0].steps[phase] == counted[phase] for phase in counted)
     print(f"phases of the {putts} putts of seeds {args.seeds[0]}-{args.seeds[-1]}'s first episodes "
-          f"(median of {args.repeats}):")
+          f"(median of {args.repeats}; the steps timed are the results' step_counts: {agree}):")
     print(f"  {'phase':8s}{'steps/putt':>11s}{'us/step':>9s}{'ms/putt':>9s}")
     for phase in ("stroke", "strike", "skid", "plane", "roll"):
         steps = clocks[0].steps[phase]
