@@ -45,6 +45,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from controllers.presets import load_preset
 from putter.lab.experiments import EXPERIMENTS
 from putter.lab.experiments.runs import random_green_for, run_one, trainee
 from putter.lab.lockstep import SerialBackend, ThreadBackend, run_lockstep
@@ -147,7 +148,7 @@ class PhaseClock:
 
 def first_episode_putts(experiment, seed: int) -> tuple[PuttSimulator, list[tuple[float, float]]]:
     """The seed's simulator and the commands of its first episode (played once to learn them)."""
-    env, agent = trainee(random_green_for(seed), _preset(experiment), seed, max_putts=experiment.max_putts)
+    env, agent = trainee(random_green_for(seed), load_preset(experiment.preset), seed, max_putts=experiment.max_putts)
     commands = []
 
     def play(swing, direction):
@@ -156,12 +157,6 @@ def first_episode_putts(experiment, seed: int) -> tuple[PuttSimulator, list[tupl
 
     play_training(training_putts(env, agent, episodes=1), play)
     return env.simulator, commands
-
-
-def _preset(experiment):
-    from controllers.presets import load_preset
-
-    return load_preset(experiment.preset)
 
 
 def probe_phases(args, experiment) -> None:
@@ -228,7 +223,8 @@ def longest_pause_ms(call) -> tuple[float, float]:
 
 def probe_gil(args) -> None:
     threads = max(args.threads)
-    sims = [PuttSimulator(random_green_for(seed), result_cache_size=0) for seed in args.seeds[:threads]]
+    sims = [PuttSimulator(random_green_for(args.seeds[i % len(args.seeds)]), result_cache_size=0)
+            for i in range(threads)]  # one simulator a thread
 
     def bare(i, n=3000):
         s = sims[i]
