@@ -18,7 +18,9 @@ time split into playing batches, learning between them, and building the runs (s
   each rolling a ball on its tangent plane in the C kernel (`PuttSimulator.release`), beside the same
   work in one thread;
 * rollout: the stroke (open loop up to the strike zone) of a batch of greens with
-  `mujoco.rollout.rollout` (one model per green, T threads) beside stepping each in Python.
+  `mujoco.rollout.rollout` (one model per green, T threads) beside stepping each in Python;
+* batch: the greens' balls rolling on their tangent planes, stepped by `mujoco.batch.Batch` (one model
+  per green, T threads) beside `mj_step` per green, and the cost of placing a plane in Python.
 
 `--schedule RUNS.csv` reads a finished experiment's rows (their `total_putts`) and prints what
 lockstep does with them, counted in putts, not timed: the batches (the longest run's putts: each
@@ -43,6 +45,7 @@ from collections import defaultdict
 
 import mujoco
 import numpy as np
+import mujoco.batch
 from mujoco import rollout
 
 from controllers.presets import load_preset
@@ -290,6 +293,65 @@ def probe_rollout(args) -> None:
                   f"{statistics.median(t for t, _ in timings) * 1e3:7.2f} ms  (final states bit-identical: {same})")
 
 
+def probe_batch(args) -> None:
+    """`mujoco.batch.Batch` stepping the seeds' greens' balls rolling on their tangent planes (the plane
+    left where it was placed at the start: the step's cost, not the putt's), beside `mj_step` per green."""
+    sims = [PuttSimulator(random_green_for(seed), result_cache_size=0) for seed in args.seeds]
+    spec, nstep = mujoco.mjtState.mjSTATE_INTEGRATION, 100
+    starts = []
+    for s in sims:
+        s.reset(1.0, 90.0)
+        away = np.subtract(s.green.start_m, s.green.hole_m)
+        vx, vy = 1.5 * away / np.hypot(*away)
+        radius = s.model.geom_size[s.scene.ball_geom][0]
+        s.data.qvel[s.scene.ball_qvel] = [vx, vy, 0.0, -vy / radius, vx / radius, 0.0]  # rolling
+        s.scene.enter(s.model, "plane")
+        s.scene.plane.place(s.roll.plane_pos, s.roll.plane_quat, *s.green.start_m)
+        mujoco.mj_forward(s.model, s.data)
+        starts.append(_state(s, spec))
+    starts = np.stack(starts)
+
+    def per_green(one_call: bool) -> tuple[float, np.ndarray]:
+        for s, start in zip(sims, starts):
+            mujoco.mj_setState(s.model, s.data, start, spec)
+        began = time.perf_counter()
+        for s in sims:
+            if one_call:
+                mujoco.mj_step(s.model, s.data, nstep)
+            else:
+                for _ in range(nstep):
+                    mujoco.mj_step(s.model, s.data)
+        return time.perf_counter() - began, np.stack([_state(s, spec) for s in sims])
+
+    n = len(sims)
+    print(f"batch: {n} greens' balls rolling on the plane, {nstep} steps of RK4 at 10 ms, median of {args.repeats}:")
+    for name, one_call in (("mj_step per green per step", False), ("mj_step(model, data, n) per green", True)):
+        seconds = statistics.median(per_green(one_call)[0] for _ in range(args.repeats))
+        print(f"  {name:38s} {seconds / (n * nstep) * 1e6:7.2f} us a green-step")
+    expected = per_green(True)[1]
+    for threads in args.threads:
+        batch = mujoco.batch.Batch(sims[0].model, nsim=n, nthread=threads)
+        batch.set_models([s.model for s in sims])
+
+        def stepped():
+            batch.state[:] = starts
+            began = time.perf_counter()
+            for _ in range(nstep):
+                batch.step()
+            return time.perf_counter() - began
+
+        seconds = statistics.median(stepped() for _ in range(args.repeats))
+        name = f"Batch.step() of all, {threads} thread{'s' * (threads > 1)}"
+        print(f"  {name:38s} {seconds / (n * nstep) * 1e6:7.2f} us a green-step "
+              f"(final states bit-identical: {np.array_equal(batch.state, expected)})")
+    place, plane = sims[0].scene.plane.place, sims[0].roll
+    x, y = sims[0].green.start_m
+    began = time.perf_counter()
+    for _ in range(10_000):
+        place(plane.plane_pos, plane.plane_quat, x, y)
+    print(f"  {'placing a plane (TangentPlane.place)':38s} {(time.perf_counter() - began) / 10_000 * 1e6:7.2f} us a call")
+
+
 def _state(s, spec) -> np.ndarray:
     out = np.empty(mujoco.mj_stateSize(s.model, spec))
     mujoco.mj_getState(s.model, s.data, out, spec)
@@ -333,6 +395,7 @@ def main() -> None:
         probe_phases(args, experiment)
         probe_gil(args)
         probe_rollout(args)
+        probe_batch(args)
 
 
 if __name__ == "__main__":
