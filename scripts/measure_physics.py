@@ -31,10 +31,10 @@ import numpy as np
 from controllers.conventions import bearing_deg, stimp_decel_mps2, wrap_deg
 from putter.world.greens import load_green, resolve_green
 from putter.world.probes import (ARRIVAL_LEAD_M, HOLMES_CAPTURE_MPS, SIDE_SLOPE_GREEN_M, SIDE_SLOPE_RELEASE_M,
-                                 arrive_at_cup, back_edge_throw_m, capture_speed_mps, chord_capture_mps, flat_green,
+                                 arrive_at_cup, back_edge_throw_m, capture_speed_mps, chord_capture_mps, fine_launch_slopes, flat_green,
                                  free_fall_capture_mps, free_head_launch_ratio, incline_rolls_m,
                                  rolling_sphere_rolls_m, rolling_sphere_side_roll_m, side_slope_roll, sloped_green,
-                                 straight_roll_drift_m, straight_roll_speed_mps, strike_effective_mass_kg,
+                                 skid_friction, straight_roll_drift_m, straight_roll_speed_mps, strike_effective_mass_kg,
                                  strike_restitution, unit, watch_roll, widest_drop_offset_m)
 from putter.world.rules import BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
 from putter.world.scene import PHASES, SWING_PIVOT_HEIGHT_M, SceneSettings, rolling_friction_for_stimp
@@ -464,6 +464,7 @@ def section_swing(bounds: Bounds, args) -> None:
     free_head = free_head_launch_ratio(sim)
     hop_max = max(h for w, h in hops.items() if 1.0 <= w <= 4.0)
     monotonic = bool(np.all(np.diff(speeds) > 0))
+    fine = np.concatenate([fine_launch_slopes(sim, around_radps=w, bearing=90.0) for w in FINE_SWINGS_RADPS])
     table(("quantity", "measured"), [
         ("strictly increasing", "yes" if monotonic else "NO"),
         ("linear fit: slope", f"{slope:.4f} m/s per rad/s"),
@@ -474,12 +475,16 @@ def section_swing(bounds: Bounds, args) -> None:
          f"{free_head:.4f} (e = {strike_restitution(sim.model):.3f}, M = {strike_effective_mass_kg(sim):.4f} kg)"),
         ("launch / head speed against the free head, swings ≥ 1 rad/s",
          f"{100 * (ratio[swings >= 1.0].min() / free_head - 1):+.2f} to {100 * (ratio[swings >= 1.0].max() / free_head - 1):+.2f} %"),
+        (f"launch slope between swings 0.1 % apart, ±0.5 % around {', '.join(map(str, FINE_SWINGS_RADPS))} rad/s",
+         f"{fine.min():.3f}–{fine.max():.3f} m/s per rad/s (the fit: {slope:.3f})"),
         (f"swings (scan 0.1–5.0 rad/s, step 0.05) where the head hits the ball again within {STRIKE_WINDOW_S:g} s",
          f"{len(rehit_scan)} of {len(scan)}: {min(rehit_scan):g}–{max(rehit_scan):g} rad/s" if rehit_scan else "none"),
     ])
     bounds.check("launch speed strictly increasing in the swing command (15 points, 0.1–5 rad/s)",
                  "yes" if monotonic else "no", monotonic)
     bounds.check("linear fit R² ≥ 0.999", f"{r2:.6f}", r2 >= 0.999)
+    bounds.check("the launch slope between swings 0.1 % apart within 25 % of the fit's", f"{fine.min():.3f}–{fine.max():.3f}",
+                 bool(np.all(np.abs(fine / slope - 1) <= 0.25)))
     bounds.check("launch / head speed in 1.55–1.75 (real putters ≈ 1.6; 15 swings)",
                  f"{ratio.min():.4f}–{ratio.max():.4f}", 1.55 <= ratio.min() and ratio.max() <= 1.75)
     bounds.check("hop ≤ 2 mm at swings 1–4 rad/s (real putts: a millimetre or two)", f"{1000 * hop_max:.2f} mm",
@@ -489,6 +494,7 @@ def section_swing(bounds: Bounds, args) -> None:
 
 
 ROLL_SWINGS_RADPS = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0)
+FINE_SWINGS_RADPS = (1.0, 2.5, 3.3, 4.0)
 SLIDING_FRICTION = 0.4  # models/putting_green.xml: the ball's sliding friction on the green
 
 
@@ -517,28 +523,37 @@ def section_roll(bounds: Bounds, args) -> None:
           f"speed) against a sphere sliding at μs g = {mu_g:.2f} m/s² and launched with spin s, which rolls "
           f"from v1 = (5 + 2s)/7 of its launch speed v0 and then brakes at the stimp's a = {roll_decel:.3f} m/s²: its "
           "skid covers d = (v0² − v1²) / (2 μs g), and its share of the putt is d / (d + v1² / (2a)).\n")
-    rows, decels, shares = [], [], []
+    rows, frictions, shares = [], {}, []
     for swing in ROLL_SWINGS_RADPS:
         w = watch_roll(sim, swing_radps=swing, min_speed_mps=0.005)
         skid, t, v, xy = w["skidding"], w["times_s"], w["speed_mps"], w["positions_m"]
         end = int(np.argmin(skid))
-        decel = -np.polyfit(t[1:end], v[1:end], 1)[0]
+        friction = skid_friction(w, gravity_mps2=GRAVITY)
         spin = w["spin_ratio"][0]
         v1 = (5 + 2 * spin) / 7 * v[0]
         skid_m, total_m = float(np.hypot(*(xy[end] - xy[0]))), float(np.hypot(*(xy[-1] - xy[0])))
         model_skid = (v[0] ** 2 - v1**2) / (2 * mu_g)
         model_share = model_skid / (model_skid + v1**2 / (2 * roll_decel))
-        decels.append(decel)
+        frictions[swing] = friction["friction"]
         shares.append(skid_m / total_m)
-        rows.append((f"{swing:g}", f"{v[0]:.3f}", f"{spin:+.3f}", f"{1000 * t[end]:.0f}", f"{decel:.2f}",
-                     f"{v[end] / v[0]:.4f} ({(5 + 2 * spin) / 7:.4f})", f"{skid_m:.3f}", f"{total_m:.3f}",
-                     f"{100 * skid_m / total_m:.1f} % ({100 * model_share:.1f} %)"))
-    table(("swing (rad/s)", "launch (m/s)", "spin at launch s", "skid (ms)", "skid deceleration (m/s²)",
-           "speed rolling / launch (model)", "skid (m)", "putt (m)", "skid share (model)"), rows)
-    print(f"Skid deceleration {min(decels):.2f}–{max(decels):.2f} m/s² against μs g = {mu_g:.2f}; skid share "
-          f"{100 * min(shares):.1f}–{100 * max(shares):.1f} % of the putt (published: 15–20 %).\n")
-    bounds.check("skid deceleration within 4 % of μs g (6 swings)", f"{min(decels):.2f}–{max(decels):.2f} m/s²",
-                 all(abs(a / mu_g - 1) <= 0.04 for a in decels))
+        rows.append((f"{swing:g}", f"{v[0]:.3f}", f"{math.degrees(math.atan2(w['vertical_mps'][0], v[0])):.2f}",
+                     f"{spin:+.3f}", f"{1000 * t[end]:.0f}", f"{friction['deceleration_mps2']:.2f}",
+                     f"{friction['friction']:.4f}", f"{v[end] / v[0]:.4f} ({(5 + 2 * spin) / 7:.4f})", f"{skid_m:.3f}",
+                     f"{total_m:.3f}", f"{100 * skid_m / total_m:.1f} % ({100 * model_share:.1f} %)"))
+    table(("swing (rad/s)", "launch (m/s)", "launch angle (°)", "spin at launch s", "skid (ms)",
+           "skid deceleration (m/s²)", "friction on the normal impulse", "speed rolling / launch (model)",
+           "skid (m)", "putt (m)", "skid share (model)"), rows)
+    print(f"The skid's friction on the normal impulse the ball got (probes.skid_friction: speed lost over "
+          f"g T + vz(T) − vz(0); the strike launches the ball slightly upward, so it decelerates at less than "
+          f"μs g = {mu_g:.2f} m/s² until it lands) {min(frictions.values()):.4f}–{max(frictions.values()):.4f} "
+          f"against μs = {SLIDING_FRICTION}; skid share {100 * min(shares):.1f}–{100 * max(shares):.1f} % of the "
+          "putt (published: 15–20 %).\n")
+    fast = [f for swing, f in frictions.items() if swing >= 1.0]
+    bounds.check("the skid's friction on its normal impulse within 1 % of μs (swings 1–4 rad/s)",
+                 f"{min(fast):.4f}–{max(fast):.4f}", all(abs(f / SLIDING_FRICTION - 1) <= 0.01 for f in fast))
+    bounds.check("... and within 4 % at every swing (0.5–4 rad/s)",
+                 f"{min(frictions.values()):.4f}–{max(frictions.values()):.4f}",
+                 all(abs(f / SLIDING_FRICTION - 1) <= 0.04 for f in frictions.values()))
 
     flat_decel = stimp_decel_mps2(10.0)
     print("Released in pure roll at 1.83 m/s straight up and down planes of constant slope (2 x 12 m, stimp 10), "

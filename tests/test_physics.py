@@ -7,10 +7,10 @@ import pytest
 
 from controllers.conventions import stimp_decel_mps2, wrap_deg
 from putter.world.probes import (SIDE_SLOPE_RELEASE_M, arrive_at_cup, back_edge_throw_m, capture_speed_mps,
-                                 chord_capture_mps, flat_green, free_fall_capture_mps, free_head_launch_ratio,
+                                 chord_capture_mps, fine_launch_slopes, flat_green, free_fall_capture_mps, free_head_launch_ratio,
                                  incline_rolls_m, rolling_sphere_rolls_m, rolling_sphere_side_roll_m, side_slope_roll,
-                                 straight_roll_drift_m, strike_effective_mass_kg, strike_restitution, watch_roll,
-                                 widest_drop_offset_m)
+                                 skid_friction, straight_roll_drift_m, strike_effective_mass_kg, strike_restitution,
+                                 watch_roll, widest_drop_offset_m)
 from putter.world.rules import BALL_MASS_KG, BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
 from putter.world.scene import ROLL_CONTACTS, SceneSettings
 from putter.world.sim import PuttSimulator, StopReason
@@ -191,6 +191,15 @@ def test_the_head_strikes_as_a_free_body_with_the_faces_restitution(strip_sim, s
         assert result.head_speed_mps == pytest.approx(swing * 0.8, rel=0.01)  # the face, 0.8 m below the hinge
 
 
+@pytest.mark.parametrize("swing_radps", [1.0, 2.5, 3.3, 4.0])
+def test_launch_grows_smoothly_with_the_swing_at_a_fine_scale(strip_sim, swing_radps):
+    """Swings 0.1 % apart launch the ball at speeds that rise at the coarse fit's slope (1.27 m/s per
+    rad/s), within 25 % (measured 1.19-1.27): each contact starts at the start of a strike step. With
+    the contact left to begin anywhere on the step grid, these slopes ranged from -28 to +26."""
+    slopes = fine_launch_slopes(strip_sim, around_radps=swing_radps, bearing=90.0)
+    assert slopes.min() > 0.75 * 1.27 and slopes.max() < 1.25 * 1.27, (slopes.min(), slopes.max())
+
+
 def test_a_struck_ball_hops_at_most_two_millimetres(struck):
     """Real putts hop a millimetre or two at most; measured up to 1.5 mm at 4 rad/s."""
     for swing, watched in struck.items():
@@ -198,14 +207,16 @@ def test_a_struck_ball_hops_at_most_two_millimetres(struck):
 
 
 def test_the_skid_is_a_sliding_sphere_s(struck):
-    """A ball struck without spin slides at mu_s g deceleration until its spin has caught up, and then
-    rolls at (5 + 2 s) / 7 of its launch speed (s: its spin omega r / v at launch)."""
-    sliding_decel = 0.4 * 9.81
+    """A ball struck without spin slides with the friction mu_s = 0.4 on the green until its spin has
+    caught up (measured 0.3995-0.4000: Coulomb's law on the normal impulse it got, since the strike
+    launches it upward by 1.3-1.7 degrees and it presses on the green with less than its weight until it
+    lands), and then rolls at (5 + 2 s) / 7 of its launch speed (s: its spin omega r / v at launch)."""
     for swing, watched in struck.items():
-        skid, times, speeds = watched["skidding"], watched["times_s"], watched["speed_mps"]
+        skid, speeds = watched["skidding"], watched["speed_mps"]
         assert skid[0] and not skid[-1], swing
+        assert watched["vertical_mps"][0] > 0.0, swing  # launched upward
+        assert skid_friction(watched)["friction"] == pytest.approx(0.4, rel=0.01), swing
         end = int(np.argmin(skid))  # the first sample rolling
-        assert -np.polyfit(times[1:end], speeds[1:end], 1)[0] == pytest.approx(sliding_decel, rel=0.04), swing
         spin = watched["spin_ratio"][0]
         assert speeds[end] == pytest.approx((5 + 2 * spin) / 7 * speeds[0], rel=0.01), swing
 

@@ -14,7 +14,8 @@ the kernel was not built.
 on, `KERNEL` is None, and the simulator rolls in Python: the same results, a putt about a
 third slower). Limits: the plane's grids, the green's mask and the hole are handed over when the
 simulator is built; an mju_error inside the kernel's mj_step ends the process, where the
-bindings would raise; no Python MuJoCo callbacks may be installed (the kernel holds the GIL).
+bindings would raise; no Python MuJoCo callbacks may be installed (ctypes releases the GIL for the call, and MuJoCo would
+call them without it).
 """
 
 from __future__ import annotations

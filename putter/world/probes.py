@@ -190,8 +190,9 @@ def watch_roll(sim, *, swing_radps: float | None = None, release_mps: float | No
     """Step a putt's roll (Roll.step_sample, as `putt` steps it) a 10 ms sample at a time, after the
     stroke at `swing_radps` or a release in pure roll at `release_mps` from the green's start, until
     the ball is slower than `min_speed_mps` or `window_s` has passed. Returns per sample: times_s
-    (since the launch), speed_mps, spin_ratio (omega r / v about the axis of rolling: 1 = rolling),
-    rise_m (the ball's bottom above the green), skidding (Roll.skidding) and positions_m (x, y); and launch_mps,
+    (since the launch), speed_mps (across the green), vertical_mps, spin_ratio (omega r / v about the
+    axis of rolling: 1 = rolling), rise_m (the ball's bottom above the green), skidding (Roll.skidding)
+    and positions_m (x, y); and launch_mps,
     head_speed_mps (nan for a release)."""
     import mujoco
 
@@ -221,14 +222,42 @@ def watch_roll(sim, *, swing_radps: float | None = None, release_mps: float | No
         axis = np.cross([0.0, 0.0, 1.0], [*qvel[:2], 0.0]) / max(speed, 1e-12)  # rolling forward spins about this
         rise = float(qpos[2]) - radius - float(sim.green.height_at(np.asarray(qpos[:2], float)))
         rows.append((d.time - t0, speed, float(omega @ axis) * radius / max(speed, 1e-12), rise, sim.roll.skidding,
-                     qpos[:2].copy()))
+                     qpos[:2].copy(), float(qvel[2])))
         if speed < min_speed_mps or d.time - t0 >= window_s:
             break
         sim.roll.step_sample(counts)
-    t, v, spin, rise, skid, xy = (np.array(c) for c in zip(*rows))
+    t, v, spin, rise, skid, xy, vz = (np.array(c) for c in zip(*rows))
     return {"times_s": t, "speed_mps": v, "spin_ratio": spin, "rise_m": rise, "skidding": skid.astype(bool),
-            "positions_m": xy,
+            "positions_m": xy, "vertical_mps": vz,
             "launch_mps": launch, "head_speed_mps": head_speed}
+
+
+def fine_launch_slopes(sim, *, around_radps: float, bearing: float, points: int = 11,
+                       span: float = 0.01) -> np.ndarray:
+    """The launch speed's slope against the swing (m/s per rad/s) between neighbouring swings of
+    `points` across +-`span`/2 of `around_radps`: strokes a thousandth apart, finer than a learner's
+    corrections, where a contact stepped on a fixed grid would show as jumps. (The launch is read
+    when the contact ends, on the strike's step grid: the green's friction over one strike step
+    moves the reading by 0.4 mm/s, a tenth of the rise between these strokes.)"""
+    swings = around_radps * (1.0 + np.linspace(-span / 2, span / 2, points))
+    speeds = []
+    for swing in swings:
+        sim.stroke(float(swing), bearing)
+        speeds.append(float(np.hypot(*sim.data.qvel[sim.scene.ball_qvel][:2])))
+    return np.diff(speeds) / np.diff(swings)
+
+
+def skid_friction(watched: dict, *, gravity_mps2: float = 9.81) -> dict:
+    """The skid of a stroke's `watch_roll`: `last`, its last skidding sample; `deceleration_mps2`, the
+    speed it lost across the green over its time; and `friction`, that loss over the normal impulse
+    per unit mass the green gave it. A ball launched upward (vertical_mps > 0) presses on the green
+    with less than its weight until it lands, so Coulomb's law of a sliding sphere reads
+    speed lost = mu (g T + vz(T) - vz(0)), and `friction` is the mu it slid with."""
+    last = int(np.argmin(watched["skidding"])) - 1
+    t, v, vz = watched["times_s"], watched["speed_mps"], watched["vertical_mps"]
+    lost_mps, duration_s = float(v[0] - v[last]), float(t[last] - t[0])
+    normal_impulse_mps = gravity_mps2 * duration_s + float(vz[last] - vz[0])
+    return {"last": last, "deceleration_mps2": lost_mps / duration_s, "friction": lost_mps / normal_impulse_mps}
 
 
 def incline_rolls_m(slope: float, *, speed_mps: float, stimp_ft: float = 10.0) -> tuple[float, float]:

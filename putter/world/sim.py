@@ -21,6 +21,11 @@ from putter.world.rules import BALL_DIAMETER_M, BALL_RADIUS_M
 from putter.world.scene import BACKSWING_RAD, SWING_PIVOT_HEIGHT_M, Scene, SceneSettings, build_scene
 
 STRIKE_ZONE_RAD = 0.002  # within this swing angle of the ball (the head meets it at 0), step at the strike timestep
+# The step before the face meets the ball is cut short to end with the two this far into each other, so that
+# every strike's contact begins at the start of a step: 1 um, against the 0.2 mm the head covers in a strike
+# step at 2 m/s. Left to the step grid, the contact would begin anywhere within a step, and the launch would
+# jump by up to 2 % between commands a thousandth apart (docs/RESULTS.md, "Launch").
+CONTACT_START_OVERLAP_M = 1e-6
 RAISED_ARM_RAD = -1.0  # swing angle that parks the head clear of a released ball
 MIN_SWING_RADPS = 0.1  # slower swings barely reach the ball; the velocity motor's range starts here
 PATH_START_RADIUS_M = 2 * BALL_DIAMETER_M
@@ -254,7 +259,9 @@ class PuttSimulator:
         swing motor lets go (its actuator group disabled), so that the head strikes as a free body
         of its own effective mass, as a putter head does: the contact is far shorter than anything
         a golfer's hands add through the shaft. The strike's restitution is then the contact's
-        (models/putting_green.xml, docs/RESULTS.md "Launch")."""
+        (models/putting_green.xml, docs/RESULTS.md "Launch"). The step in which the face would reach
+        the ball is cut short at the touch (`_step_to_the_contact`), so that the contact is stepped
+        alike for every command, and the launch grows smoothly with the swing."""
         self.reset(swing_radps, direction_deg)
         samples = self.new_samples()
         m, d, s = self.model, self.data, self.scene
@@ -275,6 +282,8 @@ class PuttSimulator:
         self.roll.set_skidding(True)  # the struck ball slides on the green
         touched = False
         while True:
+            if not touched:
+                samples.steps["strike"] += self._step_to_the_contact()
             swing_before_radps = float(d.qvel[s.swing_qvel])
             mujoco.mj_step(m, d)
             samples.steps["strike"] += 1
@@ -295,6 +304,25 @@ class PuttSimulator:
         samples.take()  # the moment of separation
         d.ctrl[s.swing_actuator] = 0.0
         return samples
+
+    def _step_to_the_contact(self) -> int:
+        """If the face would meet the ball within the next two strike steps, step once, until it touches
+        (CONTACT_START_OVERLAP_M into the ball), so that the contact starts with the next step; the
+        steps taken (0 or 1). The gap is the geoms' distance; the face closes it at the swing's speed
+        times the pivot's height (the head flies free here: over two steps its speed changes by parts
+        in a million)."""
+        m, d, s = self.model, self.data, self.scene
+        mujoco.mj_kinematics(m, d)  # the geoms where the last step left them
+        gap_m = mujoco.mj_geomDistance(m, d, s.head_geom, s.ball_geom, STRIKE_ZONE_RAD * SWING_PIVOT_HEIGHT_M, None)
+        closing_mps = float(d.qvel[s.swing_qvel]) * SWING_PIVOT_HEIGHT_M
+        duration_s = (gap_m + CONTACT_START_OVERLAP_M) / closing_mps if closing_mps > 0 else math.inf
+        if 0.0 < duration_s < 2.0 * s.strike_timestep_s:  # within two steps: a full step could end just short
+            m.opt.timestep = duration_s
+            mujoco.mj_step(m, d)
+            m.opt.timestep = s.strike_timestep_s
+            check_health(d)
+            return 1
+        return 0
 
     def _roll_out(self, samples: Samples, swing_radps: float, direction_deg: float, *, launch=None,
                   head_speed_mps: float = float("nan")) -> PuttResult:
