@@ -26,6 +26,8 @@ SETTINGS = {
     "tangent plane, RK4 10 ms (default)": SceneSettings(),
     "tangent plane, RK4 5 ms": SceneSettings(plane_integrator="RK4", plane_timestep_s=0.005),
     "tangent plane, implicitfast 2 ms": SceneSettings(plane_integrator="implicitfast", plane_timestep_s=0.002),
+    "tangent plane, implicitfast 2 ms, the skid RK4": SceneSettings(plane_integrator="implicitfast",
+                                                                    plane_timestep_s=0.002, skid_integrator="RK4"),
     "heightfield, RK4 1 ms, crossed twin": SceneSettings(roll_contact="hfield"),
 }
 

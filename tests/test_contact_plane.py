@@ -76,3 +76,20 @@ def test_plane_steps_are_close_to_a_fine_reference_on_a_hill():
 def test_unknown_roll_contact_is_refused():
     with pytest.raises(ValueError, match="roll_contact"):
         SceneSettings(roll_contact="mesh")
+
+
+def test_the_skid_steps_with_its_own_integrator_when_given():
+    """The skid steps with the plane's integrator unless `skid_integrator` names another (the
+    roll's settings can then differ from the skid's, which needs RK4: docs/RESULTS.md)."""
+    import mujoco
+
+    green = flat_green()
+    integrators = {}
+    for skid in (None, "RK4"):
+        sim = PuttSimulator(green, settings=SceneSettings(plane_integrator="implicitfast", plane_timestep_s=0.002,
+                                                          skid_integrator=skid))
+        sim.scene.enter(sim.model, "skid")
+        integrators[skid] = sim.model.opt.integrator
+        sim.scene.enter(sim.model, "plane")
+        assert sim.model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert integrators == {None: mujoco.mjtIntegrator.mjINT_IMPLICITFAST, "RK4": mujoco.mjtIntegrator.mjINT_RK4}

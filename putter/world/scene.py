@@ -65,9 +65,11 @@ class SceneSettings:
     plane_timestep_s: float = 0.01
     cup_zone_radius_m: float = 0.065
     # While the ball skids (from the strike until it rolls, putter.world.roll.Roll.skidding) the plane is
-    # stepped with `plane_integrator` at this finer timestep: MuJoCo's soft contact pushes a sliding
-    # ball off the ground, and at 10 ms steps that flings it up by millimetres (docs/RESULTS.md, "Launch").
+    # stepped with `skid_integrator` (None: `plane_integrator`) at this finer timestep: MuJoCo's soft
+    # contact pushes a sliding ball off the ground, and at 10 ms steps that flings it up by millimetres
+    # (docs/RESULTS.md, "Launch"). A skid stepped with implicitfast or Euler barely decelerates.
     skid_timestep_s: float = 0.0005
+    skid_integrator: str | None = None
     # With "tangent_plane", the roll on the heightfields, which is then the roll in the cup zone, steps with
     # `roll_integrator` at this finer timestep: the ball's meeting with the rim's edge and the far wall lasts
     # a few milliseconds, and at 1 ms steps the capture speed is not converged (centred 1.81 m/s, against
@@ -204,6 +206,7 @@ class Scene:
     plane_geom: int | None = None  # ... its geom ...
     plane_mocap: int | None = None  # ... and its mocap index
     plane_integrator: int | None = None
+    skid_integrator: int | None = None
     plane_timestep_s: float | None = None
     cup_zone_radius_m: float | None = None
     skid_timestep_s: float | None = None
@@ -225,14 +228,14 @@ class Scene:
         """Set `model`'s integrator, timestep and ball contact for one of a putt's PHASES: "stroke"
         (the template's integrator and timestep), "strike" (the same integrator at the strike
         timestep), "roll" (the roll integrator at the roll timestep), all three on the heightfields, or "plane" (the
-        plane's integrator and timestep, the ball on the tangent plane), or "skid" (the plane's
-        integrator at the skid timestep, on the plane)."""
+        plane's integrator and timestep, the ball on the tangent plane), or "skid" (the skid's
+        integrator and timestep, on the plane)."""
         integrator, timestep_s = {
             "stroke": (self.stroke_integrator, self.timestep_s),
             "strike": (self.stroke_integrator, self.strike_timestep_s),
             "roll": (self.roll_integrator, self.roll_timestep_s),
             "plane": (self.plane_integrator, self.plane_timestep_s),
-            "skid": (self.plane_integrator, self.skid_timestep_s),
+            "skid": (self.skid_integrator, self.skid_timestep_s),
         }[phase]
         model.opt.integrator, model.opt.timestep = integrator, timestep_s
         if self.plane is not None:
@@ -353,6 +356,7 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
             plane=plane, plane_geom=model.geom("contact_plane").id,
             plane_mocap=int(model.body("contact_plane").mocapid[0]),
             plane_integrator=_integrator(settings.plane_integrator), plane_timestep_s=settings.plane_timestep_s,
+            skid_integrator=_integrator(settings.skid_integrator or settings.plane_integrator),
             cup_zone_radius_m=settings.cup_zone_radius_m, skid_timestep_s=settings.skid_timestep_s)),
     )
     if plane is not None:
