@@ -104,6 +104,7 @@ def first_episode_figures(rows: dict) -> dict:
 def run_figures(settings, experiments, runs, workers, out: Path) -> int:
     """Each experiment under each setting; the table, and how many runs differ from the first setting's."""
     putter = str(Path(sys.executable).with_name("putter"))
+    out = out.resolve()  # the commands run in the checkout's root
     print("| experiment | setting | runs | mean | min | max | holed in episode 1 | runs unlike the first setting's |")
     print("|---|---|---|---|---|---|---|---|")
     for experiment in experiments:
