@@ -97,15 +97,16 @@ PHASE_NAMES = {"stroke": "stroke (1 ms)", "strike": "strike", "skid": "skid on t
 
 
 def phase_of(sim: PuttSimulator) -> str:
-    """The putt's phase (Scene.enter) that the model is set for now."""
+    """The putt's phase (Scene.enter) that the model is set for now: on the plane the skid or the roll
+    by their timesteps; on the heightfields the cup zone (the roll's integrator and timestep), the
+    stroke (the template's timestep) or else the strike (its timestep, or its step cut short at the
+    touch)."""
     m, s = sim.model, sim.scene
-    on_plane = s.plane is not None and bool(m.geom_contype[s.plane_geom])
-    timesteps_s = {"stroke": s.timestep_s, "strike": s.strike_timestep_s, "roll": s.roll_timestep_s,
-                   "plane": s.plane_timestep_s, "skid": s.skid_timestep_s}
-    for phase in PHASES:
-        if (phase in ("plane", "skid")) == on_plane and m.opt.timestep == timesteps_s[phase]:
-            return phase
-    raise RuntimeError(f"no phase steps at {m.opt.timestep} s (on the plane: {on_plane})")
+    if s.plane is not None and bool(m.geom_contype[s.plane_geom]):
+        return "skid" if m.opt.timestep == s.skid_timestep_s else "plane"
+    if m.opt.integrator == s.roll_integrator and m.opt.timestep == s.roll_timestep_s:
+        return "roll"
+    return "stroke" if m.opt.timestep == s.timestep_s else "strike"
 
 
 class StepRecorder:

@@ -4,7 +4,7 @@
                                      [--episodes 3] [--no-cache]
 
 Trains once (the thesis's protocol, a few episodes) with the agent's act() and learn() and the
-environment's putt() timed separately; prints the time per putt of each, the learning share, and
+simulator's putt() (the physics of each of the environment's putts) timed separately; prints the time per putt of each, the learning share, and
 how many putts the simulator's result cache answered (--no-cache: none, every putt simulated).
 """
 
@@ -49,15 +49,15 @@ def main() -> None:
     parser.add_argument("--no-cache", action="store_true", help="simulate every putt, repeated commands too")
     args = parser.parse_args()
     green, preset = load_green(resolve_green(args.green)), load_preset(args.preset)
-    simulator = PuttSimulator(green, **({"result_cache_size": 0} if args.no_cache else {}))
-    env = Timed(make_env(green, preset, max_putts=1000, simulator=simulator), ["putt"])
+    simulator = Timed(PuttSimulator(green, **({"result_cache_size": 0} if args.no_cache else {})), ["putt"])
+    env = make_env(green, preset, max_putts=1000, simulator=simulator)
     agent = Timed(make_agent(preset, simulator, args.seed), ["act", "learn"])
     result = run_training(env, agent, episodes=args.episodes)
     putts = result.total_putts
-    physics, learning = env.seconds["putt"], agent.seconds["act"] + agent.seconds["learn"]
+    physics, learning = simulator.seconds["putt"], agent.seconds["act"] + agent.seconds["learn"]
     print(f"{args.green}, {args.preset}, seed {args.seed}: {putts} putts ({result.putts_per_episode}), "
           f"{simulator.cache_hits} answered from the result cache; {physics + learning:.1f} s in all")
-    print(f"physics (env.putt)      : {physics / putts * 1e3:8.2f} ms/putt")
+    print(f"physics (simulator.putt): {physics / putts * 1e3:8.2f} ms/putt")
     print(f"learning (act + learn)  : {learning / putts * 1e3:8.3f} ms/putt")
     print(f"learning share of physics: {learning / physics * 100:.3f} %")
 
