@@ -12,8 +12,8 @@ time split into playing batches, learning between them, and building the runs (s
 
 * phases: each phase's steps per putt and CPU microseconds per step (this thread's CPU time, which a
   busy machine disturbs less than the wall clock) in the putts of the seeds' first episodes (the stroke,
-  the strike, the skid and the cup zone timed around their `mj_step` calls; the roll on the plane around
-  the C kernel's calls, placement and checks included);
+  the strike and the cup zone timed around their `mj_step` calls; the skid and the roll on the plane
+  around the C kernel's calls, placement and checks included);
 * GIL: T threads each stepping its own green's model with bare `mj_step(model, data, n)`, and T threads
   each rolling a ball on its tangent plane in the C kernel (`PuttSimulator.release`), beside the same
   work in one thread;
@@ -107,7 +107,7 @@ def bench_runs(args, experiment) -> None:
 
 class PhaseClock:
     """Seconds and steps per phase of the putts that `simulators` play while installed: `mujoco.mj_step`
-    as the stroke, strike, skid and cup zone call it, and the C kernel's roll on the plane (its calls
+    as the stroke, strike and cup zone call it, and the C kernel's skid and roll on the plane (its calls
     of mj_step, the plane's placement and the checks)."""
 
     def __init__(self, simulators):
@@ -121,8 +121,14 @@ class PhaseClock:
             s.scene.enter(s.model, "stroke")
 
     def phase(self, model) -> str:
+        """The stroke or the strike by their integrator and timestep (a strike step cut short at the
+        touch has the strike's integrator and a shorter timestep), else the roll's phase."""
         key = (int(model.opt.integrator), float(model.opt.timestep))
-        return self._phase.get(key) or self._rolls[model._address].phase
+        roll = self._rolls[model._address]
+        if key in self._phase:
+            return self._phase[key]
+        stroke_integrator = int(roll.scene.stroke_integrator)
+        return "strike" if key[0] == stroke_integrator and not roll.on_plane else roll.phase
 
     @contextlib.contextmanager
     def installed(self):
@@ -135,11 +141,11 @@ class PhaseClock:
             clock.seconds[phase] += time.thread_time() - start
             clock.steps[phase] += nstep
 
-        def timed_run(kernel, samples, **options):
-            before, start = samples.steps["plane"], time.thread_time()
-            outcome = run(kernel, samples, **options)
-            clock.seconds["plane"] += time.thread_time() - start
-            clock.steps["plane"] += samples.steps["plane"] - before
+        def timed_run(kernel, samples, *, phase, **options):  # the kernel rolls ("plane") or skids ("skid")
+            before, start = samples.steps[phase], time.thread_time()
+            outcome = run(kernel, samples, phase=phase, **options)
+            clock.seconds[phase] += time.thread_time() - start
+            clock.steps[phase] += samples.steps[phase] - before
             return outcome
 
         mujoco.mj_step, plane_roll.CompiledPlaneRoll.run = timed_step, timed_run
