@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every learning experiment behind docs/RESULTS.md (sections 2 and 3: the thesis, and the agent against its peers),
 # with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped
-# when run again; the results go to runs/NAME/. On a 2-core machine they take about 50 minutes
-# in all (the deep-RL peer's two runs, last, about 25 more).
+# when run again; the results go to runs/NAME/. On a 2-core machine they take about 40 minutes
+# in all, and seeds 0-199 of the baselines about 30 more (the deep-RL peer's run, last, under a minute).
 # Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
 workers="${1:-2}"
@@ -18,8 +18,11 @@ run transfer --runs 20 --episodes 5 --max-putts 300 --out runs/transfer
 run table5 --preset tuned --runs 200 --episodes 1 --out runs/tuned
 run table5 --preset tuned --runs 200 --first-seed 200 --episodes 1 --out runs/tuned_heldout
 run baselines --runs 20 --out runs/baselines  # cma_es and bayes_opt: pip install -e '.[peers]'
+run baselines --runs 50 --methods integrated,golfer --out runs/baselines50
+run baselines --runs 200 --out runs/baselines200
 run oracle --runs 20 --out runs/oracle
 run table4 --runs 6 --episodes 1 --out runs/table4
-# the deep-RL peer (pip install torch==2.13.0 && pip install -e '.[deeprl]')
+python scripts/oracle_maps.py runs/oracle --seeds 19,0,2 --points 31 --swing-span 0.4 --yaw-span 3 --workers "$workers" \
+    --out docs/figures/oracle_windows.png
+# the deep-RL peer (pip install torch==2.13.0 && pip install -e '.[deeprl]'; --budget-multiple 50 for the 50x run)
 python scripts/deep_rl_peer.py --budget-multiple 1 --seed 0 --out runs/sac_x1
-python scripts/deep_rl_peer.py --budget-multiple 50 --seed 0 --out runs/sac_x50
