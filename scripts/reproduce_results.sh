@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every learning experiment behind docs/RESULTS.md (sections 2 and 3: the thesis, and the agent against its peers),
 # with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped
-# when run again; the results go to runs/NAME/. On a 2-core machine they take about 40 minutes
-# in all, and seeds 0-199 of the baselines about 30 more (the deep-RL peer's run, last, under a minute).
+# when run again; the results go to runs/NAME/. On a 2-core machine they took 37 minutes
+# in all without the baselines on seeds 0-199, which take about ten times the 20-seed run (146 s).
 # Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
 workers="${1:-2}"
