@@ -21,6 +21,7 @@ run baselines --runs 20 --out runs/baselines  # cma_es and bayes_opt: pip instal
 run baselines --runs 50 --methods integrated,golfer --out runs/baselines50
 run baselines --runs 200 --out runs/baselines200
 run oracle --runs 20 --out runs/oracle
+run oracle --runs 200 --out runs/oracle200
 run table4 --runs 6 --episodes 1 --out runs/table4
 python scripts/oracle_maps.py runs/oracle --seeds 19,0,2 --points 31 --swing-span 0.4 --yaw-span 3 --workers "$workers" \
     --out docs/figures/oracle_windows.png
