@@ -48,11 +48,9 @@ import numpy as np
 import mujoco.batch
 from mujoco import rollout
 
-from controllers.presets import load_preset
 from putter.lab.experiments import EXPERIMENTS
-from putter.lab.experiments.runs import random_green_for, run_one, trainee
+from putter.lab.experiments.runs import first_episode_commands, random_green_for, run_one
 from putter.lab.lockstep import SerialBackend, ThreadBackend, run_lockstep
-from putter.lab.training import play_training, training_putts
 from putter.world import plane_roll
 from putter.world.sim import PuttSimulator
 
@@ -112,23 +110,10 @@ class PhaseClock:
 
     def __init__(self, simulators):
         self.seconds, self.steps = defaultdict(float), defaultdict(int)
-        self._phase = {}  # the model's address -> the phase of each (integrator, timestep) of the stroke
-        self._rolls = {s.model._address: s.roll for s in simulators}  # ...and the roll's phase after it
-        for s in simulators:
-            for phase in ("stroke", "strike"):
-                s.scene.enter(s.model, phase)
-                self._phase[(int(s.model.opt.integrator), float(s.model.opt.timestep))] = phase
-            s.scene.enter(s.model, "stroke")
+        self._scenes = {s.model._address: s.scene for s in simulators}  # the model's address -> its scene
 
     def phase(self, model) -> str:
-        """The stroke or the strike by their integrator and timestep (a strike step cut short at the
-        touch has the strike's integrator and a shorter timestep), else the roll's phase."""
-        key = (int(model.opt.integrator), float(model.opt.timestep))
-        roll = self._rolls[model._address]
-        if key in self._phase:
-            return self._phase[key]
-        stroke_integrator = int(roll.scene.stroke_integrator)
-        return "strike" if key[0] == stroke_integrator and not roll.on_plane else roll.phase
+        return self._scenes[model._address].phase_of(model)
 
     @contextlib.contextmanager
     def installed(self):
@@ -155,21 +140,9 @@ class PhaseClock:
             mujoco.mj_step, plane_roll.CompiledPlaneRoll.run = step, run
 
 
-def first_episode_putts(experiment, seed: int) -> tuple[PuttSimulator, list[tuple[float, float]]]:
-    """The seed's simulator and the commands of its first episode (played once to learn them)."""
-    env, agent = trainee(random_green_for(seed), load_preset(experiment.preset), seed, max_putts=experiment.max_putts)
-    commands = []
-
-    def play(swing, direction):
-        commands.append((swing, direction))
-        return env.simulator.putt(swing, direction)
-
-    play_training(training_putts(env, agent, episodes=1), play)
-    return env.simulator, commands
-
-
 def probe_phases(args, experiment) -> None:
-    played = [first_episode_putts(experiment, seed) for seed in args.seeds]
+    played = [(env.simulator, commands) for env, commands in
+              (first_episode_commands(experiment, seed) for seed in args.seeds)]
     clocks = []
     for _ in range(args.repeats):
         fresh = [(PuttSimulator(simulator.green, result_cache_size=0), commands) for simulator, commands in played]

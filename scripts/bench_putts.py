@@ -96,19 +96,6 @@ PHASE_NAMES = {"stroke": "stroke (1 ms)", "strike": "strike", "skid": "skid on t
                "plane": "roll on the plane", "roll": "cup zone (heightfields)"}
 
 
-def phase_of(sim: PuttSimulator) -> str:
-    """The putt's phase (Scene.enter) that the model is set for now: on the plane the skid or the roll
-    by their timesteps; on the heightfields the cup zone (the roll's integrator and timestep), the
-    stroke (the template's timestep) or else the strike (its timestep, or its step cut short at the
-    touch)."""
-    m, s = sim.model, sim.scene
-    if s.plane is not None and bool(m.geom_contype[s.plane_geom]):
-        return "skid" if m.opt.timestep == s.skid_timestep_s else "plane"
-    if m.opt.integrator == s.roll_integrator and m.opt.timestep == s.roll_timestep_s:
-        return "roll"
-    return "stroke" if m.opt.timestep == s.timestep_s else "strike"
-
-
 class StepRecorder:
     """Keeps every mj_step call of the putts played while it is installed: its phase, the model's
     settings that the putt loop changes between phases (integrator, timestep, impratio, the
@@ -131,7 +118,7 @@ class StepRecorder:
         mujoco.mj_getState(model, data, state, self.SPEC)
         key = self._settings()
         self.settings.setdefault(key, len(self.settings))
-        self.calls.append((phase_of(self.sim), self.settings[key], state, nstep))
+        self.calls.append((self.sim.scene.phase_of(model), self.settings[key], state, nstep))
         self._step(model, data, nstep)
 
     def play(self, putts) -> None:
@@ -190,28 +177,15 @@ def phase_breakdown(label: str, sim: PuttSimulator, putts, repeats: int) -> None
 
 def table5_putts(seeds: int, putts: int) -> list[tuple[PuttSimulator, list, str]]:
     """The first `putts` putts of the first episode of Table 5's `seeds` hilliest runs (seeds 0-499),
-    the commands its agent gives, each with its green's simulator."""
-    from controllers.presets import load_preset
-    from putter.lab.experiments.runs import hilliest_first, random_green_for
+    the commands its agent gives, each with a simulator of its green that keeps no results."""
+    from putter.lab.experiments.runs import first_episode_commands, hilliest_first
     from putter.lab.experiments.thesis import TABLE5
-    from putter.lab.training import make_agent, make_env
 
-    preset = load_preset(TABLE5.preset)
     runs = []
     for seed in hilliest_first(TABLE5, list(range(500)))[:seeds]:
-        green = random_green_for(seed)
-        sim = PuttSimulator(green, result_cache_size=0)
-        env, agent = make_env(green, preset, max_putts=putts, simulator=sim), make_agent(preset, sim, seed)
-        states, commands = env.reset().observation["states"], []
-        for _ in range(putts):
-            decisions = agent.act(states)
-            commands.append((decisions["strength"].command, decisions["direction"].command))
-            putt = env.putt(list(commands[-1]))
-            agent.learn(putt.feedback)
-            states = putt.feedback.states
-            if putt.last:
-                break
-        runs.append((sim, commands, f"Table 5 seed {seed} (hill {float(env.states[2]):.3f} m)"))
+        env, commands = first_episode_commands(TABLE5, seed, max_putts=putts)
+        runs.append((PuttSimulator(env.green, result_cache_size=0), commands,
+                     f"Table 5 seed {seed} (hill {float(env.states[2]):.3f} m)"))
     return runs
 
 

@@ -4,8 +4,9 @@
                                      [--episodes 3] [--no-cache]
 
 Trains once (the thesis's protocol, a few episodes) with the agent's act() and learn() and the
-simulator's putt() (the physics of each of the environment's putts) timed separately; prints the time per putt of each, the learning share, and
-how many putts the simulator's result cache answered (--no-cache: none, every putt simulated).
+simulator's putt() (the physics of each of the environment's putts) timed separately; prints the time
+per putt of each, the learning share, and how many putts the simulator's result cache answered
+(--no-cache: none, every putt simulated).
 """
 
 from __future__ import annotations

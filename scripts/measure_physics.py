@@ -31,11 +31,11 @@ import numpy as np
 from controllers.conventions import bearing_deg, stimp_decel_mps2, wrap_deg
 from putter.world.greens import load_green, resolve_green
 from putter.world.probes import (ARRIVAL_LEAD_M, HOLMES_CAPTURE_MPS, SIDE_SLOPE_GREEN_M, SIDE_SLOPE_RELEASE_M,
-                                 arrive_at_cup, back_edge_throw_m, capture_speed_mps, chord_capture_mps, fine_launch_slopes, flat_green,
-                                 free_fall_capture_mps, free_head_launch_ratio, incline_rolls_m,
-                                 rolling_sphere_rolls_m, rolling_sphere_side_roll_m, side_slope_roll, sloped_green,
-                                 skid_friction, straight_roll_drift_m, straight_roll_speed_mps, strike_effective_mass_kg,
-                                 strike_restitution, unit, watch_roll, widest_drop_offset_m)
+                                 arrive_at_cup, back_edge_throw_m, capture_speed_mps, chord_capture_mps,
+                                 fine_launch_slopes, flat_green, free_fall_capture_mps, free_head_launch_ratio,
+                                 incline_rolls_m, rolling_sphere_rolls_m, rolling_sphere_side_roll_m,
+                                 side_slope_roll, skid_friction, sloped_green, straight_roll_drift_m, straight_roll_speed_mps,
+                                 strike_effective_mass_kg, strike_restitution, unit, watch_roll, widest_drop_offset_m)
 from putter.world.rules import BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
 from putter.world.scene import PHASES, SWING_PIVOT_HEIGHT_M, SceneSettings, rolling_friction_for_stimp
 from putter.world.sim import PuttSimulator, StopReason
@@ -483,8 +483,8 @@ def section_swing(bounds: Bounds, args) -> None:
     bounds.check("launch speed strictly increasing in the swing command (15 points, 0.1–5 rad/s)",
                  "yes" if monotonic else "no", monotonic)
     bounds.check("linear fit R² ≥ 0.999", f"{r2:.6f}", r2 >= 0.999)
-    bounds.check("the launch slope between swings 0.1 % apart within 25 % of the fit's", f"{fine.min():.3f}–{fine.max():.3f}",
-                 bool(np.all(np.abs(fine / slope - 1) <= 0.25)))
+    bounds.check("the launch slope between swings 0.1 % apart within 25 % of the fit's",
+                 f"{fine.min():.3f}–{fine.max():.3f}", bool(np.all(np.abs(fine / slope - 1) <= 0.25)))
     bounds.check("launch / head speed in 1.55–1.75 (real putters ≈ 1.6; 15 swings)",
                  f"{ratio.min():.4f}–{ratio.max():.4f}", 1.55 <= ratio.min() and ratio.max() <= 1.75)
     bounds.check("hop ≤ 2 mm at swings 1–4 rad/s (real putts: a millimetre or two)", f"{1000 * hop_max:.2f} mm",

@@ -7,10 +7,10 @@ import pytest
 
 from controllers.conventions import stimp_decel_mps2, wrap_deg
 from putter.world.probes import (SIDE_SLOPE_RELEASE_M, arrive_at_cup, back_edge_throw_m, capture_speed_mps,
-                                 chord_capture_mps, fine_launch_slopes, flat_green, free_fall_capture_mps, free_head_launch_ratio,
-                                 incline_rolls_m, rolling_sphere_rolls_m, rolling_sphere_side_roll_m, side_slope_roll,
-                                 skid_friction, straight_roll_drift_m, strike_effective_mass_kg, strike_restitution,
-                                 watch_roll, widest_drop_offset_m)
+                                 chord_capture_mps, fine_launch_slopes, flat_green, free_fall_capture_mps,
+                                 free_head_launch_ratio, incline_rolls_m, rolling_sphere_rolls_m,
+                                 rolling_sphere_side_roll_m, side_slope_roll, skid_friction, straight_roll_drift_m,
+                                 strike_effective_mass_kg, strike_restitution, watch_roll, widest_drop_offset_m)
 from putter.world.rules import BALL_MASS_KG, BALL_RADIUS_M, CUP_RADIUS_M, FOOT_M, STIMP_LAUNCH_SPEED_MPS
 from putter.world.scene import ROLL_CONTACTS, SceneSettings
 from putter.world.sim import PuttSimulator, StopReason
@@ -201,7 +201,7 @@ def test_launch_grows_smoothly_with_the_swing_at_a_fine_scale(strip_sim, swing_r
 
 
 def test_a_struck_ball_hops_at_most_two_millimetres(struck):
-    """Real putts hop a millimetre or two at most; measured up to 1.5 mm at 4 rad/s."""
+    """Real putts hop a millimetre or two at most; measured up to 1.2 mm at 4 rad/s."""
     for swing, watched in struck.items():
         assert watched["rise_m"].max() <= 0.002, swing
 
@@ -209,7 +209,7 @@ def test_a_struck_ball_hops_at_most_two_millimetres(struck):
 def test_the_skid_is_a_sliding_sphere_s(struck):
     """A ball struck without spin slides with the friction mu_s = 0.4 on the green until its spin has
     caught up (measured 0.3995-0.4000: Coulomb's law on the normal impulse it got, since the strike
-    launches it upward by 1.3-1.7 degrees and it presses on the green with less than its weight until it
+    launches it upward by 1.4-1.7 degrees and it presses on the green with less than its weight until it
     lands), and then rolls at (5 + 2 s) / 7 of its launch speed (s: its spin omega r / v at launch)."""
     for swing, watched in struck.items():
         skid, speeds = watched["skidding"], watched["speed_mps"]

@@ -11,11 +11,10 @@ MuJoCo's contacts in Python (Roll.slipping). It hands back why it stopped; the P
 the kernel was not built.
 
 `pip install -e .` builds the kernel (setup.py, optional: without a C compiler the install goes
-on, `KERNEL` is None, and the simulator rolls in Python: the same results, a putt about a
-third slower). Limits: the plane's grids, the green's mask and the hole are handed over when the
+on, `KERNEL` is None, and the simulator rolls in Python: the same results, more slowly). Limits: the plane's grids, the green's mask and the hole are handed over when the
 simulator is built; an mju_error inside the kernel's mj_step ends the process, where the
-bindings would raise; no Python MuJoCo callbacks may be installed (ctypes releases the GIL for the call, and MuJoCo would
-call them without it).
+bindings would raise; no Python MuJoCo callbacks may be installed (ctypes releases the GIL for the
+call, and MuJoCo would call them without it).
 """
 
 from __future__ import annotations

@@ -248,7 +248,7 @@ def fine_launch_slopes(sim, *, around_radps: float, bearing: float, points: int 
 
 
 def skid_friction(watched: dict, *, gravity_mps2: float = 9.81) -> dict:
-    """The skid of a stroke's `watch_roll`: `last`, its last skidding sample; `deceleration_mps2`, the
+    """The skid of a stroke's `watch_roll`, up to its last skidding sample: `deceleration_mps2`, the
     speed it lost across the green over its time; and `friction`, that loss over the normal impulse
     per unit mass the green gave it. A ball launched upward (vertical_mps > 0) presses on the green
     with less than its weight until it lands, so Coulomb's law of a sliding sphere reads
@@ -257,7 +257,7 @@ def skid_friction(watched: dict, *, gravity_mps2: float = 9.81) -> dict:
     t, v, vz = watched["times_s"], watched["speed_mps"], watched["vertical_mps"]
     lost_mps, duration_s = float(v[0] - v[last]), float(t[last] - t[0])
     normal_impulse_mps = gravity_mps2 * duration_s + float(vz[last] - vz[0])
-    return {"last": last, "deceleration_mps2": lost_mps / duration_s, "friction": lost_mps / normal_impulse_mps}
+    return {"deceleration_mps2": lost_mps / duration_s, "friction": lost_mps / normal_impulse_mps}
 
 
 def incline_rolls_m(slope: float, *, speed_mps: float, stimp_ft: float = 10.0) -> tuple[float, float]:
@@ -284,14 +284,16 @@ def rolling_sphere_rolls_m(slope: float, *, speed_mps: float, flat_decel_mps2: f
     return speed_mps**2 / (2 * up), speed_mps**2 / (2 * down)
 
 
-SIDE_SLOPE_GREEN_M = (5.5, 3.5)  # sloped_green's size for side_slope_roll: 5 m across the slope, 2.5 m below the release
+# sloped_green's size for side_slope_roll: 5 m across the slope past the release, 2.5 m below it
+SIDE_SLOPE_GREEN_M = (5.5, 3.5)
 SIDE_SLOPE_RELEASE_M = (0.5, 2.5)  # 0.5 m below the shelf, released along +x, across the slope
 
 
 def side_slope_roll(slope: float, *, speed_mps: float, stimp_ft: float = 10.0, settings=None):
     """A ball released in pure roll at `speed_mps` along +x, level across a plane of `slope` that
     rises along +y (sloped_green, SIDE_SLOPE_GREEN_M), from SIDE_SLOPE_RELEASE_M; the putt's result
-    (a putter.world.sim.PuttResult; `settings`: the scene's, by default SceneSettings()). Its break is how far downhill (-y) of the release it stops."""
+    (a putter.world.sim.PuttResult; `settings`: the scene's, by default SceneSettings()). Its break is
+    how far downhill (-y) of the release it stops."""
     from putter.world.scene import SceneSettings
     from putter.world.sim import PuttSimulator
 

@@ -10,7 +10,7 @@ The roll has two implementations of its loop on the tangent plane, kept bit for 
 
 The Python loop stays as the production fallback rather than moving into the tests: the kernel
 is an optional extension (setup.py), so an install without a C compiler still plays every putt,
-with the same results, a third more slowly. It also takes the samples near the cup and every
+with the same results, more slowly. It also takes the samples near the cup and every
 heightfield sample, which the kernel does not. tests/test_plane_roll.py compares the two bit for
 bit, so a change to one that is not made to the other fails there.
 """

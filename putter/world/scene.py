@@ -241,6 +241,17 @@ class Scene:
         if self.plane is not None:
             self.use_plane(model, phase in ("plane", "skid"))
 
+    def phase_of(self, model: mujoco.MjModel) -> str:
+        """The PHASE that `enter` set `model` for, read back from its settings: on the plane the skid or
+        the roll by their timesteps; on the heightfields the roll (its integrator and timestep), the
+        stroke (the template's timestep) or else the strike (its timestep, or a strike step that
+        putter.world.sim cuts short at the touch)."""
+        if self.plane is not None and bool(model.geom_contype[self.plane_geom]):
+            return "skid" if model.opt.timestep == self.skid_timestep_s else "plane"
+        if model.opt.integrator == self.roll_integrator and model.opt.timestep == self.roll_timestep_s:
+            return "roll"
+        return "stroke" if model.opt.timestep == self.timestep_s else "strike"
+
     def ball_rest_height(self, xy) -> float:
         return float(self.green.height_at(np.asarray(xy, float))) + BALL_RADIUS_M
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from controllers.presets import load_preset
 from putter.lab.peers import PEERS, peer_row
-from putter.lab.training import make_agent, make_env, run_training
+from putter.lab.training import make_agent, make_env, play_training, run_training, training_putts
 from putter.lab.workers import backend_pool
 from putter.world.green_maker import draw_green, make_random_green
 from putter.world.greens import load_green, resolve_green
@@ -48,6 +48,23 @@ def trainee(green, preset, agent_seed: int, *, max_putts: int, agent=None):
     simulator = PuttSimulator(green)
     env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
     return env, agent or make_agent(preset, simulator, agent_seed)
+
+
+def first_episode_commands(experiment, seed: int, *, max_putts: int | None = None
+                           ) -> tuple[object, list[tuple[float, float]]]:
+    """The run `seed` of `experiment` (as `run_one` builds it, at most `max_putts` putts, by default the
+    experiment's) played through its first episode: its env, holding the trained simulator, and the
+    commands (swing_radps, direction_deg) its agent gave, in order."""
+    env, agent = trainee(measured_green(experiment, seed), load_preset(experiment.preset), seed,
+                         max_putts=max_putts or experiment.max_putts)
+    commands = []
+
+    def play(swing_radps, direction_deg):
+        commands.append((swing_radps, direction_deg))
+        return env.simulator.putt(swing_radps, direction_deg)
+
+    play_training(training_putts(env, agent, episodes=1), play)
+    return env, commands
 
 
 def train_on(green, preset, agent_seed: int, *, episodes: int, max_putts: int, agent=None, putt_log=None,
