@@ -135,6 +135,202 @@ int roll_plane(const Params *p, State *s, int64_t *n, int64_t *still, double *ti
     }
 }
 
+/* ---- the rolling sphere: the same roll and skid without MuJoCo (putter/world/rolling_sphere.py) ---------- */
+
+/* The sphere's modes (putter.world.rolling_sphere.Mode). */
+enum { FLIGHT = 0, SKID = 1, ROLL = 2 };
+
+typedef struct {
+    double gravity, radius, skid_mu, roll_resistance;  /* g, r, the skid's mu_s, mu_r / r */
+    double timestep_s;                                 /* a substep */
+    int64_t substeps;                                  /* substeps per trajectory sample */
+} Sphere;
+
+/* The ball: centre p, orientation q (w, x, y, z), velocity v, angular velocity w in the world frame. */
+enum { PX, PY, PZ, QW, QX, QY, QZ, VX, VY, VZ, WX, WY, WZ, BALL_SIZE };
+
+/* The green under (x, y): its height and its unit normal (-h_x, -h_y, 1) / |.|, as `place` makes it. */
+static double normal_at(const Params *p, double x, double y, double n[3]) {
+    double v[3];
+    surface(p, x, y, v);
+    double nz = 1.0 / sqrt(1.0 + v[1] * v[1] + v[2] * v[2]);
+    n[0] = -v[1] * nz;
+    n[1] = -v[2] * nz;
+    n[2] = nz;
+    return v[0];
+}
+
+static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+static void cross(const double a[3], const double b[3], double out[3]) {
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* The contact point's velocity v + w x (-r n). */
+static void slip_of(const Sphere *sp, const double *b, const double n[3], double u[3]) {
+    double wn[3];
+    cross(b + WX, n, wn);
+    for (int k = 0; k < 3; k++) u[k] = b[VX + k] - sp->radius * wn[k];
+}
+
+/* A friction impulse per unit mass j in the plane, at the contact point: v += j, w += (-r n x j) / I. */
+static void push(const Sphere *sp, double *b, const double n[3], const double j[3]) {
+    double nj[3];
+    cross(n, j, nj);
+    double spin = -2.5 / sp->radius;  /* -r / (2/5 r^2) */
+    for (int k = 0; k < 3; k++) {
+        b[VX + k] += j[k];
+        b[WX + k] += spin * nj[k];
+    }
+}
+
+/* The impulse that stops the contact point slipping: j = -(2/7) u. */
+static void grip(const Sphere *sp, double *b, const double n[3], const double u[3]) {
+    double j[3] = {-2.0 / 7.0 * u[0], -2.0 / 7.0 * u[1], -2.0 / 7.0 * u[2]};
+    push(sp, b, n, j);
+}
+
+/* The centre on the green (its distance r from the tangent plane at (x, y)) and the velocity in the
+   plane, turned into it at the same speed. */
+static void follow(const Sphere *sp, double *b, double h, const double n[3]) {
+    b[PZ] = h + sp->radius / n[2];
+    double vn = dot(b + VX, n), speed2 = dot(b + VX, b + VX);
+    double t[3] = {b[VX] - vn * n[0], b[VY] - vn * n[1], b[VZ] - vn * n[2]};
+    double t2 = dot(t, t);
+    double scale = t2 > 0.0 ? sqrt(speed2 / t2) : 0.0;
+    for (int k = 0; k < 3; k++) b[VX + k] = t[k] * scale;
+}
+
+/* q += dt/2 (0, w) q, normalised. */
+static void turn(double *b, double dt) {
+    double h = 0.5 * dt, w = b[QW], x = b[QX], y = b[QY], z = b[QZ], ax = b[WX], ay = b[WY], az = b[WZ];
+    double qw = w - h * (ax * x + ay * y + az * z);
+    double qx = x + h * (ax * w + (ay * z - az * y));
+    double qy = y + h * (ay * w + (az * x - ax * z));
+    double qz = z + h * (az * w + (ax * y - ay * x));
+    double scale = 1.0 / sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+    b[QW] = qw * scale;
+    b[QX] = qx * scale;
+    b[QY] = qy * scale;
+    b[QZ] = qz * scale;
+}
+
+/* p += v dt + a dt^2 / 2, v += a dt. */
+static void move(double *b, const double a[3], double dt) {
+    double half = 0.5 * dt * dt;
+    for (int k = 0; k < 3; k++) {
+        b[PX + k] += b[VX + k] * dt + a[k] * half;
+        b[VX + k] += a[k] * dt;
+    }
+}
+
+/* One substep of the sphere (putter.world.rolling_sphere.substep). */
+static void substep(const Params *p, const Sphere *sp, double *b, int64_t *mode) {
+    double n[3], dt = sp->timestep_s, g = sp->gravity, r = sp->radius;
+    if (*mode == FLIGHT) {
+        double a[3] = {0.0, 0.0, -g};
+        move(b, a, dt);
+        turn(b, dt);
+        double h = normal_at(p, b[PX], b[PY], n);
+        double vn = dot(b + VX, n);
+        if ((b[PZ] - h) * n[2] > r || vn >= 0.0) return;  /* still above the green, or leaving it */
+        /* landing: the normal speed is lost, and friction acts on the slip with mu_s of that impulse */
+        for (int k = 0; k < 3; k++) b[VX + k] -= vn * n[k];
+        b[PZ] = h + r / n[2];
+        double u[3];
+        slip_of(sp, b, n, u);
+        double slip = sqrt(dot(u, u)), limit = -sp->skid_mu * vn;
+        if (2.0 / 7.0 * slip <= limit) {
+            grip(sp, b, n, u);
+            *mode = ROLL;
+        } else {
+            double j[3] = {-limit * u[0] / slip, -limit * u[1] / slip, -limit * u[2] / slip};
+            push(sp, b, n, j);
+            *mode = SKID;
+        }
+        return;
+    }
+    double h = normal_at(p, b[PX], b[PY], n);
+    follow(sp, b, h, n);
+    double weight = g * n[2];  /* the normal force per unit mass */
+    double gt[3] = {weight * n[0], weight * n[1], weight * n[2] - g};  /* gravity along the plane */
+    double a[3];
+    if (*mode == SKID) {
+        double u[3];
+        slip_of(sp, b, n, u);
+        double slip = sqrt(dot(u, u)), friction = sp->skid_mu * weight;
+        if (slip <= 3.5 * friction * dt) {  /* the slip, falling at 7/2 mu_s g, ends within this substep */
+            grip(sp, b, n, u);
+            *mode = ROLL;
+        } else {
+            double f[3] = {-friction * u[0] / slip, -friction * u[1] / slip, -friction * u[2] / slip};
+            double nf[3];
+            cross(n, f, nf);
+            double spin = -2.5 / r * dt;
+            for (int k = 0; k < 3; k++) {
+                a[k] = gt[k] + f[k];
+                b[WX + k] += spin * nf[k];
+            }
+            move(b, a, dt);
+            turn(b, dt);
+            return;
+        }
+    }
+    /* rolling: 5/7 of gravity along the plane, less the rolling resistance mu_r / r of the normal force */
+    double speed = sqrt(dot(b + VX, b + VX)), resistance = sp->roll_resistance * weight;
+    double along = speed, dir[3] = {b[VX], b[VY], b[VZ]};
+    if (!(speed > 0.0)) {  /* at rest: it holds unless the slope beats the resistance */
+        along = sqrt(dot(gt, gt));
+        if (along <= resistance) {
+            for (int k = 0; k < 3; k++) b[WX + k] = 0.0;
+            return;
+        }
+        for (int k = 0; k < 3; k++) dir[k] = gt[k];
+    }
+    for (int k = 0; k < 3; k++) a[k] = 5.0 / 7.0 * (gt[k] - resistance * dir[k] / along);
+    if (speed > 0.0 && dot(b + VX, a) * dt + speed * speed <= 0.0) {  /* it stops within this substep */
+        for (int k = 0; k < 3; k++) b[VX + k] = b[WX + k] = 0.0;
+        return;
+    }
+    move(b, a, dt);
+    double spin = dot(b + WX, n), roll[3];
+    cross(n, b + VX, roll);
+    for (int k = 0; k < 3; k++) b[WX + k] = roll[k] / r + spin * n[k];
+    turn(b, dt);
+}
+
+/* roll_plane's loop for the sphere: while the ball cannot reach the cup zone within the next sample,
+   `substeps` substeps, the sample's row, then the stop checks, until a stop or sample_limit rows.
+   `ball` and `mode` carry the sphere across calls; the time is the samples' (there are no MuJoCo steps). */
+int roll_sphere(const Params *p, const Sphere *sp, State *s, double *b, int64_t *mode, int64_t *n, int64_t *still,
+                double *time) {
+    for (;;) {
+        double reach_m = length(b[VX], b[VY]) * (double)p->sample_steps * p->timestep_s;
+        if (!(length(b[PX] - p->hole_x, b[PY] - p->hole_y) - reach_m >= p->zone_m)) return ZONE;
+        if (*n >= s->capacity) return FULL;
+        for (int64_t k = 0; k < sp->substeps; k++) {
+            substep(p, sp, b, mode);
+            *time += sp->timestep_s;
+        }
+        int64_t row = (*n)++;
+        s->times[row] = *time;
+        memcpy(s->ball + 7 * row, b, 7 * sizeof(double));
+        memcpy(s->arm_pos_out + 6 * row, s->arm_pos, 6 * sizeof(double));
+        memcpy(s->arm_quat_out + 8 * row, s->arm_quat, 8 * sizeof(double));
+        double x = b[PX], y = b[PY], z = b[PZ];
+        if (!isfinite(x + y + z) || z < p->floor_m) return BAD_STATE;
+        if (!on_green(p, x, y)) return OFF_GREEN;
+        double vx = b[VX], vy = b[VY], vz = b[VZ];
+        *still = sqrt(vx * vx + vy * vy + vz * vz) < p->rest_speed_mps ? *still + 1 : 0;
+        if (*still >= p->rest_samples) return AT_REST;
+        if (*time >= p->time_limit_s) return TIMEOUT;
+        if (*n >= p->sample_limit) return SAMPLED;
+    }
+}
+
+int64_t sphere_size(void) { return sizeof(Sphere); }
 int64_t params_size(void) { return sizeof(Params); }
 int64_t state_size(void) { return sizeof(State); }
 

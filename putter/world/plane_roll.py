@@ -29,6 +29,7 @@ import mujoco
 import numpy as np
 
 _D, _I64, _P = ctypes.c_double, ctypes.c_int64, ctypes.c_void_p
+SAMPLE_STEPS = 10  # one trajectory sample (and stop check) per 10 template steps: 10 ms of simulated time
 
 
 class Stop(enum.IntEnum):
@@ -56,6 +57,13 @@ class _Params(ctypes.Structure):
                 ("timestep_s", _D), ("plane_timestep_s", _D)]
 
 
+class SphereParams(ctypes.Structure):
+    """The rolling sphere's constants (putter.world.rolling_sphere), the kernel's `Sphere`."""
+
+    _fields_ = [("gravity", _D), ("radius", _D), ("skid_mu", _D), ("roll_resistance", _D),
+                ("timestep_s", _D), ("substeps", _I64)]
+
+
 class _State(ctypes.Structure):
     _fields_ = [("step", _P), ("model", _P), ("data", _P),
                 ("qpos", _P), ("qvel", _P), ("mocap_pos", _P), ("mocap_quat", _P),
@@ -73,13 +81,13 @@ def _address(array: np.ndarray, dtype=np.float64) -> int:
 
 
 def _load():
-    """(roll_plane, the address of mj_step), or None when the kernel was not built."""
+    """(roll_plane, roll_sphere, the address of mj_step), or None when the kernel was not built."""
     spec = importlib.util.find_spec("putter.world._plane_roll")
     libraries = glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*"))
     if spec is None or spec.origin is None or not libraries:
         return None
     kernel = ctypes.CDLL(spec.origin)
-    for name, twin in (("params_size", _Params), ("state_size", _State)):
+    for name, twin in (("params_size", _Params), ("state_size", _State), ("sphere_size", SphereParams)):
         size = getattr(kernel, name)
         size.restype = ctypes.c_int64
         if size() != ctypes.sizeof(twin):
@@ -89,8 +97,12 @@ def _load():
     roll.argtypes = [ctypes.POINTER(_Params), ctypes.POINTER(_State), ctypes.POINTER(_I64),
                      ctypes.POINTER(_I64), ctypes.POINTER(_D)]
     roll.restype = ctypes.c_int
+    sphere = kernel.roll_sphere
+    sphere.argtypes = [ctypes.POINTER(_Params), ctypes.POINTER(SphereParams), ctypes.POINTER(_State), _P,
+                       ctypes.POINTER(_I64), ctypes.POINTER(_I64), ctypes.POINTER(_I64), ctypes.POINTER(_D)]
+    sphere.restype = ctypes.c_int
     # the library MuJoCo's bindings loaded: dlopen hands back the same one
-    return roll, ctypes.cast(ctypes.CDLL(libraries[0]).mj_step, ctypes.c_void_p).value
+    return roll, sphere, ctypes.cast(ctypes.CDLL(libraries[0]).mj_step, ctypes.c_void_p).value
 
 
 KERNEL = _load()
@@ -103,7 +115,7 @@ class CompiledPlaneRoll:
     def __init__(self, roll, *, sample_steps: int, cup_radius_m: float, drop_depth_m: float):
         if KERNEL is None:
             raise RuntimeError("putter.world._plane_roll was not built (pip install -e . needs a C compiler)")
-        self._roll, mj_step = KERNEL
+        self._roll, self._sphere, mj_step = KERNEL
         self._scene, self._data = roll.scene, roll.data
         grids, (x0, y0), (cell_x, cell_y), (last_row, last_col) = roll.scene.plane.layout()
         mask, mask_scale, size = roll.on_green.layout()
@@ -141,16 +153,13 @@ class CompiledPlaneRoll:
         (putter.world.roll.Samples), with `still` of the `rest_samples` that stop the roll at rest so
         far. Returns why it stopped and the samples at rest then."""
         p, st, s, d = self._params, self._state, self._scene, self._data
-        # the scene's settings are read on every call, as the Python loop does
-        p.zone_m, p.floor_m, p.drop_z = s.cup_zone_radius_m, s.floor_height_m, s.rim_height_m - self._drop_depth_m
-        p.timestep_s = s.timestep_s
+        self._read_settings(samples, rest_speed_mps=rest_speed_mps, time_limit_s=time_limit_s,
+                            rest_samples=rest_samples)
         p.plane_timestep_s = s.plane_timestep_s if phase == "plane" else s.skid_timestep_s
         p.plane_steps = self._plane_steps[phase]
-        p.rest_speed_mps, p.time_limit_s, p.rest_samples = rest_speed_mps, time_limit_s, rest_samples
-        ball_qpos, arm_xpos, arm_xquat = samples.sources
+        ball_qpos = samples.sources[0]
         if _address(ball_qpos) != st.qpos:
             raise ValueError("the samples copy another ball's qpos than the one this kernel rolls")
-        st.arm_pos, st.arm_quat = _address(arm_xpos), _address(arm_xquat)
         self._still.value, self._time.value = still, d.time
         while True:
             st.times, st.ball, st.arm_pos_out, st.arm_quat_out = (_address(a) for a in samples.buffers())
@@ -166,4 +175,38 @@ class CompiledPlaneRoll:
                 raise RuntimeError(f"the plane roll's time {self._time.value!r} s is not MuJoCo's {d.time!r} s")
             if stop is not Stop.FULL:
                 return stop, self._still.value
+            samples.grow()
+
+    def _read_settings(self, samples, *, rest_speed_mps: float, time_limit_s: float, rest_samples: int) -> None:
+        """The scene's settings and the stop checks', read on every call as the Python loop does, and
+        where the samples copy the arm from."""
+        p, s = self._params, self._scene
+        p.zone_m, p.floor_m, p.drop_z = s.cup_zone_radius_m, s.floor_height_m, s.rim_height_m - self._drop_depth_m
+        p.timestep_s = s.timestep_s
+        p.rest_speed_mps, p.time_limit_s, p.rest_samples = rest_speed_mps, time_limit_s, rest_samples
+        _, arm_xpos, arm_xquat = samples.sources
+        self._state.arm_pos, self._state.arm_quat = _address(arm_xpos), _address(arm_xquat)
+
+    def run_sphere(self, samples, sphere: SphereParams, ball: list, mode: int, *, still: int, time_s: float,
+                   rest_speed_mps: float, time_limit_s: float, rest_samples: int,
+                   sample_limit: int) -> tuple[Stop, int, int, float]:
+        """putter.world.rolling_sphere.roll_sphere in C: the sphere `ball` (13 floats, updated in place)
+        in `mode` from `time_s`, into `samples`, until a stop or `sample_limit` rows. Returns why it
+        stopped, the mode, the samples at rest so far and the time."""
+        p, st = self._params, self._state
+        self._read_settings(samples, rest_speed_mps=rest_speed_mps, time_limit_s=time_limit_s,
+                            rest_samples=rest_samples)
+        p.sample_limit = sample_limit
+        state = np.array(ball, float)
+        mode_value = _I64(mode)
+        self._still.value, self._time.value = still, time_s
+        while True:
+            st.times, st.ball, st.arm_pos_out, st.arm_quat_out = (_address(a) for a in samples.buffers())
+            st.capacity, self._count.value = samples.capacity, samples.count
+            stop = Stop(self._sphere(p, sphere, st, _address(state), mode_value, self._count, self._still,
+                                     self._time))
+            samples.count = self._count.value
+            if stop is not Stop.FULL:
+                ball[:] = state.tolist()
+                return stop, mode_value.value, self._still.value, self._time.value
             samples.grow()

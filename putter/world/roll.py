@@ -23,11 +23,10 @@ import math
 import mujoco
 import numpy as np
 
-from putter.world.plane_roll import KERNEL, CompiledPlaneRoll, Stop
+from putter.world import rolling_sphere
+from putter.world.plane_roll import KERNEL, SAMPLE_STEPS, CompiledPlaneRoll, SphereParams, Stop
 from putter.world.rules import BALL_DIAMETER_M, CUP_RADIUS_M
 from putter.world.scene import PHASES
-
-SAMPLE_STEPS = 10  # one trajectory sample (and stop check) per 10 ms of simulated time
 # The skid ends when the ball's contact point slips by less than this share of its speed, or by less than
 # SKID_END_SLIP_MPS: the slip of a skidding ball falls at 7/2 mu_s g (14 m/s^2), so this is within a millisecond
 # of its end.
@@ -186,6 +185,17 @@ class Roll:
         if compiled and KERNEL is not None and scene.plane is not None:
             self._kernel = CompiledPlaneRoll(self, sample_steps=SAMPLE_STEPS, cup_radius_m=CUP_RADIUS_M,
                                              drop_depth_m=BALL_DIAMETER_M)
+        # With plane_physics "rolling_sphere" the samples away from the cup are the sphere's
+        # (putter.world.rolling_sphere): its constants, and its state while MuJoCo has not stepped since
+        # (None: read it from MuJoCo's ball).
+        self._sphere = self._sphere_ball = None
+        self._sphere_mode = rolling_sphere.Mode.ROLL
+        if scene.plane is not None and scene.plane_physics == "rolling_sphere":
+            self._sphere = SphereParams(gravity=-float(scene.model.opt.gravity[2]), radius=self._radius_m,
+                                        skid_mu=self._skid_sliding, timestep_s=scene.sphere_timestep_s,
+                                        substeps=self._steps_per_sample(scene.sphere_timestep_s, "sphere_timestep_s"))
+        self._others_qvel = np.ones(scene.model.nv, bool)  # the dofs but the ball's: the arm, held during the sphere
+        self._others_qvel[scene.ball_qvel] = False
 
     def _steps_per_sample(self, timestep_s: float, field: str) -> int:
         """How many steps of `timestep_s` make one trajectory sample; a ValueError naming the setting
@@ -206,12 +216,14 @@ class Roll:
         friction of a skid if its contact point slips (`slipping`), else of a roll."""
         self.scene.enter(self.scene.model, "roll")
         self.phase, self.on_plane = "roll", False
+        self._sphere_ball = None
         self.set_skidding(self.slipping())
 
     def reset(self) -> None:
         """Before a stroke: the ball rolls (it rests) on the heightfields, with the friction of that
         phase, whatever phase a roll stepped outside `run` left behind."""
         self.phase, self.on_plane = "roll", False
+        self._sphere_ball = None
         self.set_skidding(False)
 
     def set_skidding(self, skidding: bool) -> None:
@@ -266,7 +278,16 @@ class Roll:
         still, reason = 0, None
         try:
             while reason is None:
-                if self._kernel is not None and self._clear_of_the_cup_zone():
+                if self._sphere is not None and self._clear_of_the_cup_zone():
+                    sphere_stop, still = self._roll_sphere(samples, still, stop)
+                    if sphere_stop in _KERNEL_STOPS:
+                        reason = _KERNEL_STOPS[sphere_stop]
+                        break
+                    if sphere_stop is Stop.BAD_STATE:
+                        self.stop_after_sample(still, **stop)  # raises its SimulationError
+                        raise RuntimeError("the rolling sphere and stop_after_sample disagree on a bad state")
+                    # Stop.ZONE: the next sample is on the heightfields
+                elif self._kernel is not None and self._clear_of_the_cup_zone():
                     phase = "skid" if self.skidding else "plane"
                     if self.phase != phase:
                         self._switch(phase)
@@ -328,6 +349,10 @@ class Roll:
         roll (`set_skidding`). `steps` counts the steps per phase. Raises SimulationError when
         MuJoCo warned."""
         m, d, s = self.scene.model, self.data, self.scene
+        if self._sphere is not None and self._clear_of_the_cup_zone():
+            self._sphere_sample()
+            return
+        self._sphere_ball = None  # MuJoCo steps the ball
         phase = "roll"
         if s.plane is not None and self._clear_of_the_cup_zone():
             phase = "skid" if self.skidding else "plane"
@@ -346,6 +371,44 @@ class Roll:
             steps[phase] += count
         check_health(d)
         self._end_a_finished_skid()
+
+    def _sphere_state(self) -> list:
+        """The rolling sphere's state (putter.world.rolling_sphere): kept from its last sample, or, where
+        MuJoCo stepped the ball since, read from it; then the arm is held where it is."""
+        self._sphere.roll_resistance = self.scene.rolling_friction / self._radius_m  # read as the MuJoCo roll reads it
+        if self._sphere_ball is None:
+            self._sphere_ball, self._sphere_mode = rolling_sphere.enter(
+                self._sphere, self.scene.plane.surface, self.ball_qpos, self.ball_qvel, self.skidding)
+            self.data.qvel[self._others_qvel] = 0.0
+        return self._sphere_ball
+
+    def _sphere_left(self, time_s: float) -> None:
+        """Hand the sphere's state back to MuJoCo's ball, its time to the data's, its skid to `skidding`."""
+        rolling_sphere.leave(self._sphere_ball, self.ball_qpos, self.ball_qvel)
+        self.data.time = time_s
+        self.set_skidding(self._sphere_mode is not rolling_sphere.Mode.ROLL)
+
+    def _roll_sphere(self, samples: Samples, still: int, stop: dict) -> tuple[Stop, int]:
+        """The sphere's samples from the data's state while the ball stays clear of the cup zone, in C
+        when the kernel was built; why they stopped, and the samples at rest so far."""
+        ball = self._sphere_state()
+        args = dict(still=still, time_s=self.data.time, sample_limit=np.iinfo(np.int64).max, **stop)
+        if self._kernel is not None:
+            reason, mode, still, time_s = self._kernel.run_sphere(samples, self._sphere, ball, self._sphere_mode, **args)
+        else:
+            reason, mode, still, time_s = rolling_sphere.roll_sphere(self, self._sphere, samples, ball,
+                                                                     self._sphere_mode, **args)
+        self._sphere_mode = rolling_sphere.Mode(mode)
+        self._sphere_left(time_s)
+        return reason, still
+
+    def _sphere_sample(self) -> None:
+        """One trajectory sample of the sphere (as roll_sphere steps it), unrecorded."""
+        ball, surface, time_s = self._sphere_state(), self.scene.plane.surface, self.data.time
+        for _ in range(self._sphere.substeps):
+            self._sphere_mode = rolling_sphere.substep(surface, self._sphere, ball, self._sphere_mode)
+            time_s += self._sphere.timestep_s
+        self._sphere_left(time_s)
 
     def _end_a_finished_skid(self) -> None:
         """After a sample: a skid whose contact point no longer slips gives way to the roll."""

@@ -28,6 +28,7 @@ SWING_PIVOT_HEIGHT_M = 0.8
 BACKSWING_RAD = 0.15
 HFIELD_BASE_M = 0.1
 ROLL_CONTACTS = ("hfield", "tangent_plane")
+PLANE_PHYSICS = ("mujoco", "rolling_sphere")
 # The scene's grid at most: a 20 x 20 m green at 1 cm cells (2002 x 2002 vertices; the thesis's is 5 x 7 m).
 # Building it takes about SCENE_BYTES_PER_CELL bytes a cell at its peak (scripts/measure_scene_memory.py).
 MAX_SCENE_CELLS = 4_100_000
@@ -76,27 +77,42 @@ class SceneSettings:
     # 1.76 at 0.5 ms and 1.755 at 0.25 ms; docs/RESULTS.md, "Cup capture"). With "hfield" the whole roll
     # keeps the template's timestep, which its stimp calibration was made at.
     cup_timestep_s: float = 0.0005
+    # With "tangent_plane", what moves the ball on the plane: "mujoco" (MuJoCo's contact with the plane, as
+    # above) or "rolling_sphere" (putter/world/rolling_sphere.py: a rigid sphere sliding, rolling and flying
+    # over the plane in substeps of `sphere_timestep_s`, without MuJoCo; the cup zone stays MuJoCo's).
+    plane_physics: str = "mujoco"
+    sphere_timestep_s: float = 0.0005
 
     def __post_init__(self):
         if self.roll_contact not in ROLL_CONTACTS:
             raise ValueError(f"roll_contact: {self.roll_contact!r} is not one of {', '.join(ROLL_CONTACTS)}")
+        if self.plane_physics not in PLANE_PHYSICS:
+            raise ValueError(f"plane_physics: {self.plane_physics!r} is not one of {', '.join(PLANE_PHYSICS)}")
+        if self.plane_physics != "mujoco" and self.roll_contact != "tangent_plane":
+            raise ValueError(f"plane_physics: {self.plane_physics!r} needs roll_contact 'tangent_plane'")
         if not (isinstance(self.cup_segments, int) and self.cup_segments >= 8):
             raise ValueError(f"cup_segments: {self.cup_segments!r} is not a whole number of at least 8")
         if self.crossed_hfield is None:
             object.__setattr__(self, "crossed_hfield", self.roll_contact == "hfield")
 
 
+def calibration_of(settings: SceneSettings) -> str:
+    """The stimp calibration table that `settings` roll with: its roll_contact's, or the rolling sphere's."""
+    return "rolling_sphere" if settings.plane_physics == "rolling_sphere" else settings.roll_contact
+
+
 @lru_cache(maxsize=None)
-def _stimp_table(roll_contact: str) -> tuple[np.ndarray, np.ndarray]:
+def _stimp_table(calibration: str) -> tuple[np.ndarray, np.ndarray]:
     with open(STIMP_CALIBRATION, "rb") as f:
-        table = tomllib.load(f)[roll_contact]
+        table = tomllib.load(f)[calibration]
     return np.asarray(table["stimp_ft"], float), np.asarray(table["rolling_friction"], float)
 
 
-def rolling_friction_for_stimp(stimp_ft: float, roll_contact: str = SceneSettings.roll_contact) -> float:
-    """Rolling friction giving `stimp_ft` on flat ground with `roll_contact`: log-log interpolation
-    of its calibration table (scripts/calibrate_stimp.py); theory says mu_r = 7 r v^2 / (10 g d)."""
-    stimp, mu = _stimp_table(roll_contact)
+def rolling_friction_for_stimp(stimp_ft: float, calibration: str = SceneSettings.roll_contact) -> float:
+    """Rolling friction giving `stimp_ft` on flat ground with the table `calibration` (`calibration_of`):
+    log-log interpolation of its calibration table (scripts/calibrate_stimp.py); theory says
+    mu_r = 7 r v^2 / (10 g d)."""
+    stimp, mu = _stimp_table(calibration)
     slope = np.diff(np.log(mu)) / np.diff(np.log(stimp))
     i = int(np.clip(np.searchsorted(stimp, stimp_ft) - 1, 0, len(stimp) - 2))
     return float(mu[i] * (stimp_ft / stimp[i]) ** slope[i])
@@ -211,6 +227,8 @@ class Scene:
     cup_zone_radius_m: float | None = None
     skid_timestep_s: float | None = None
     roll_timestep_s: float | None = None  # the "roll" phase's: cup_timestep_s with the plane, else timestep_s
+    plane_physics: str = "mujoco"  # SceneSettings'
+    sphere_timestep_s: float | None = None
 
     def set_rolling_friction(self, model: mujoco.MjModel, rolling_friction: float) -> None:
         """The third friction component of the ball and of everything it rolls on."""
@@ -315,7 +333,7 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
         assets["green_crossed.bin"] = _add_crossed_twin(spec, green_geom, normalised)
     spec.assets = assets
 
-    mu_roll = rolling_friction_for_stimp(green.stimp_ft, settings.roll_contact)
+    mu_roll = rolling_friction_for_stimp(green.stimp_ft, calibration_of(settings))
     contact = dict(condim=green_geom.condim, solref=green_geom.solref,
                    friction=[green_geom.friction[0], green_geom.friction[1], mu_roll])
     cup_geoms = add_cup(spec, surface, green.hole_m, segments=settings.cup_segments, depth_m=settings.cup_depth_m,
@@ -368,7 +386,8 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
             plane_mocap=int(model.body("contact_plane").mocapid[0]),
             plane_integrator=_integrator(settings.plane_integrator), plane_timestep_s=settings.plane_timestep_s,
             skid_integrator=_integrator(settings.skid_integrator or settings.plane_integrator),
-            cup_zone_radius_m=settings.cup_zone_radius_m, skid_timestep_s=settings.skid_timestep_s)),
+            cup_zone_radius_m=settings.cup_zone_radius_m, skid_timestep_s=settings.skid_timestep_s,
+            plane_physics=settings.plane_physics, sphere_timestep_s=settings.sphere_timestep_s)),
     )
     if plane is not None:
         scene.use_plane(model, False)
