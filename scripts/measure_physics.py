@@ -199,17 +199,27 @@ def section_capture(bounds: Bounds, args) -> None:
     caps = [capture_speed_mps(sim, 0.0, b) for b in bearings]
     halves = [capture_speed_mps(sim, 0.5 * CUP_RADIUS_M, b) for b in bearings]
     widths = [widest_drop_offset_m(sim, 0.35, b) for b in bearings]
+    # The reference: the same releases with the cup zone reaching past the release point, so that MuJoCo steps
+    # the ball on the heightfield from its release on (a 32-gon's corners are 0.26 mm out: at 0.5 R the
+    # ball crosses the rim at a corner or a side, by the bearing).
+    reference = PuttSimulator(sim.green, settings=SceneSettings(cup_zone_radius_m=0.1))
+    mujoco_halves = [capture_speed_mps(reference, 0.5 * CUP_RADIUS_M, b) for b in bearings]
     table(("approach bearing (°)", *(f"{b:g}" for b in bearings)), [
         ("centred capture (m/s)", *(f"{c:.3f}" for c in caps)),
         ("capture at 0.5 R (m/s)", *(f"{c:.3f}" for c in halves)),
+        ("the same, MuJoCo from the release on (m/s)", *(f"{c:.3f}" for c in mujoco_halves)),
         ("widest line at 0.35 m/s (mm)", *(f"{1000 * w:.1f}" for w in widths))])
     print(f"centred: min {min(caps):.3f}, max {max(caps):.3f}, mean {np.mean(caps):.3f} m/s\n")
     spread = (max(caps) - min(caps)) / np.mean(caps)
     bounds.check("centred capture speed from all 18 bearings within 6 % of each other",
                  f"{min(caps):.3f}–{max(caps):.3f} m/s ({100 * spread:.1f} %)", spread <= 0.06)
-    bounds.check("capture at 0.5 R within 1.5 % and the widest slow line within 0.5 mm from every bearing",
-                 f"{min(halves):.3f}–{max(halves):.3f} m/s, {1000 * min(widths):.1f}–{1000 * max(widths):.1f} mm",
-                 np.ptp(halves) <= 0.015 * np.mean(halves) and np.ptp(widths) <= 0.0005)
+    bounds.check("capture at 0.5 R within 2.5 % and the widest slow line within 0.5 mm from every bearing",
+                 f"{min(halves):.3f}–{max(halves):.3f} m/s, {1000 * min(widths):.1f}–{1000 * max(widths):.1f} mm "
+                 f"(MuJoCo from the release on: {min(mujoco_halves):.3f}–{max(mujoco_halves):.3f} m/s)",
+                 np.ptp(halves) <= 0.025 * np.mean(halves) and np.ptp(widths) <= 0.0005)
+    gaps = np.subtract(halves, mujoco_halves) / mujoco_halves
+    bounds.check("capture at 0.5 R within 1.5 % of MuJoCo's from the release on, at every bearing",
+                 f"{100 * gaps.min():+.1f} to {100 * gaps.max():+.1f} %", np.abs(gaps).max() <= 0.015)
 
 
 TABLE_SPEEDS = (0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0, 2.5)

@@ -42,7 +42,7 @@ def test_surface_follows_a_curved_green_between_vertices():
 
 
 def test_the_roll_uses_the_plane_away_from_the_cup_and_the_heightfield_near_it():
-    sim = PuttSimulator(flat_green())
+    sim = PuttSimulator(flat_green(), settings=SceneSettings(plane_physics="mujoco"))
     assert sim.scene.plane is not None  # the default roll contact
     hx, hy = sim.green.hole_m
     far = sim.release((hx + 1.0, hy - 0.5), (0.0, 1.2))
@@ -66,9 +66,9 @@ def test_plane_steps_are_close_to_a_fine_reference_on_a_hill():
 
     green = load_green(resolve_green("single_hill"))
     bearing = bearing_deg(np.subtract(green.hole_m, green.start_m))
-    fine = SceneSettings(plane_integrator="RK4", plane_timestep_s=0.00025)
+    fine = SceneSettings(plane_physics="mujoco", plane_integrator="RK4", plane_timestep_s=0.00025)
     ends = [PuttSimulator(green, settings=settings).putt(2.35, bearing).final_position_m
-            for settings in (SceneSettings(), fine)]
+            for settings in (SceneSettings(plane_physics="mujoco"), fine)]
     assert np.hypot(*(ends[1][:2] - green.start_m)) > 3.5
     assert np.hypot(*(ends[0] - ends[1])[:2]) < 0.05
 

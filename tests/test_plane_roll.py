@@ -1,4 +1,5 @@
-"""The compiled tangent-plane roll (putter/world/_plane_roll.c) against the Python loop it replaces."""
+"""The compiled tangent-plane roll with MuJoCo's plane physics (putter/world/_plane_roll.c, roll_plane) against
+the Python loop it replaces."""
 
 import ctypes
 import dataclasses
@@ -11,9 +12,16 @@ from conftest import flat_green
 from putter.world import plane_roll
 from putter.lab.experiments.runs import random_green_for
 from putter.world.greens import load_green, resolve_green
+from putter.world.scene import SceneSettings
 from putter.world.sim import PuttSimulator, SimulationError, StopReason
 
 needs_kernel = pytest.mark.skipif(plane_roll.KERNEL is None, reason="putter.world._plane_roll was not built")
+MUJOCO_PLANE = SceneSettings(plane_physics="mujoco")
+
+
+@pytest.fixture(scope="module")
+def short_flat_sim():
+    return PuttSimulator(flat_green(), settings=MUJOCO_PLANE)
 
 
 def _bearing_deg(green) -> float:
@@ -41,8 +49,8 @@ def test_the_kernel_is_built():
 ])
 def test_compiled_roll_is_bit_identical_to_the_python_loop(green_name, swings):
     green = random_green_for(41) if green_name == "random_41" else load_green(resolve_green(green_name))
-    compiled = PuttSimulator(green, result_cache_size=0)
-    python = PuttSimulator(green, result_cache_size=0, compiled_roll=False)
+    compiled = PuttSimulator(green, result_cache_size=0, settings=MUJOCO_PLANE)
+    python = PuttSimulator(green, result_cache_size=0, compiled_roll=False, settings=MUJOCO_PLANE)
     assert compiled.roll.compiled and not python.roll.compiled
     reasons = set()
     for swing in swings:
@@ -77,7 +85,7 @@ def test_the_kernel_steps_the_skid_and_the_roll_away_from_the_cup(short_flat_sim
 
 @needs_kernel
 def test_a_holed_putt_crosses_the_cup_zone_the_same_way(short_flat_sim):
-    python = PuttSimulator(short_flat_sim.green, compiled_roll=False)
+    python = PuttSimulator(short_flat_sim.green, compiled_roll=False, settings=MUJOCO_PLANE)
     a, b = short_flat_sim.putt(1.1, 90.0), python.putt(1.1, 90.0)
     assert a.stop_reason is StopReason.HOLED
     assert a.step_counts["plane"] > 0 and a.step_counts["roll"] > 0  # the plane, then the cup on the heightfield
@@ -90,7 +98,8 @@ def test_full_sample_arrays_grow_and_lose_nothing(short_flat_sim, compiled):
     them full; they grow and the roll goes on."""
     command = (1.6, 92.0)
     expected = short_flat_sim.putt(*command)
-    result = PuttSimulator(short_flat_sim.green, compiled_roll=compiled, sample_capacity=8).putt(*command)
+    result = PuttSimulator(short_flat_sim.green, compiled_roll=compiled, sample_capacity=8,
+                           settings=MUJOCO_PLANE).putt(*command)
     assert len(result.times_s) > 8 * 16
     _assert_same(result, expected)
 
@@ -101,7 +110,7 @@ def test_a_warning_in_the_kernel_raises_the_simulation_error(monkeypatch):
     run = plane_roll.CompiledPlaneRoll.run
     monkeypatch.setattr(plane_roll.CompiledPlaneRoll, "run",
                         lambda self, *args, **kwargs: stops.append(run(self, *args, **kwargs)) or stops[-1])
-    sim = PuttSimulator(flat_green())
+    sim = PuttSimulator(flat_green(), settings=MUJOCO_PLANE)
     sim.model.opt.gravity[:] = [0.0, 0.0, -1e12]  # the ball's acceleration overflows on the plane
     with pytest.raises(SimulationError, match="diverged"):
         sim.release((1.0, 5.0), (0.0, 0.3))  # far from the hole: on the plane, in the kernel

@@ -138,8 +138,8 @@ def test_divergence_raises_instead_of_returning_nan():
                                                              ("tangent_plane", (1.0, 1.0), "sank through")])
 def test_ball_falling_through_the_green_raises(roll_contact, start_m, message):
     """Steps far too coarse: the ball sinks through the heightfield near the hole, or through the
-    plane far from it."""
-    sim = PuttSimulator(flat_green(), settings=SceneSettings(roll_contact=roll_contact))
+    plane far from it (MuJoCo's plane physics)."""
+    sim = PuttSimulator(flat_green(), settings=SceneSettings(roll_contact=roll_contact, plane_physics="mujoco"))
     sim.scene.timestep_s = sim.scene.roll_timestep_s = sim.scene.plane_timestep_s = 0.2
     with pytest.raises(SimulationError, match=message):
         sim.release(start_m, (0.0, 0.5))
@@ -154,8 +154,8 @@ def test_a_plane_step_that_does_not_divide_the_sample_is_refused(field):
 def test_each_phase_steps_the_model_as_the_scene_says():
     """Scene.enter: the stroke and strike on the template's integrator and the heightfields, the
     strike at its finer timestep, the roll with its integrator at the cup's finer timestep, the plane's steps on the plane, the
-    skid's on the plane at their finer timestep."""
-    sim = PuttSimulator(flat_green(), result_cache_size=0)
+    skid's on the plane at their finer timestep (MuJoCo's plane physics)."""
+    sim = PuttSimulator(flat_green(), result_cache_size=0, settings=SceneSettings(plane_physics="mujoco"))
     s, m = sim.scene, sim.model
     expected = {"stroke": (s.stroke_integrator, s.timestep_s, False),
                 "strike": (s.stroke_integrator, s.strike_timestep_s, False),

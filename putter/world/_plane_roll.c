@@ -1,4 +1,5 @@
-/* The roll and the skid on the tangent plane, sample after sample, in C (putter/world/plane_roll.py drives it).
+/* The roll and the skid on the tangent plane, sample after sample, in C (putter/world/plane_roll.py drives it):
+   with MuJoCo's contact (roll_plane), or as a rigid sphere (roll_sphere, below).
 
    The same loop as putter.world.roll.Roll.run with Roll.step_sample on the plane (putter/world/roll.py), with the
    same floating-point operations in the same order, so that its trajectories are bit-identical to

@@ -8,7 +8,8 @@ MuJoCo's steps. The C kernel runs the same loop, bit for bit: rolling, for as ma
 ball stays clear of the cup zone; skidding, one sample at a time, as the skid's end is read from
 MuJoCo's contacts in Python (Roll.slipping). It hands back why it stopped; the Python loop
 (putter.world.roll) takes the samples near the cup and the heightfield roll, and all of them where
-the kernel was not built.
+the kernel was not built. With the rolling sphere (putter/world/rolling_sphere.py) the kernel's
+roll_sphere runs that module's substeps instead of mj_step, skid and roll alike, bit for bit.
 
 `pip install -e .` builds the kernel (setup.py, optional: without a C compiler the install goes
 on, `KERNEL` is None, and the simulator rolls in Python: the same results, more slowly). Limits: the plane's grids, the green's mask and the hole are handed over when the

@@ -1,18 +1,23 @@
 """The ball's roll after the strike (or a release), a 10 ms trajectory sample at a time, until it
 rests, drops into the cup, leaves the green, or the time limit passes.
 
-The roll has two implementations of its loop on the tangent plane, kept bit for bit the same:
+Away from the cup the ball moves on the green's tangent plane, by one of two physics
+(`SceneSettings.plane_physics`): the rolling sphere (putter/world/rolling_sphere.py, the default), or
+MuJoCo's contact with a plane moved under the ball (putter/world/contact_plane.py). Near the cup,
+MuJoCo steps it on the heightfields and the cup. Each has two implementations of its loop on the
+plane, kept bit for bit the same:
 
-* the Python loop here (`Roll.step_sample`, then `Roll.stop_after_sample`), and
+* the Python loop (here `Roll.step_sample`, then `Roll.stop_after_sample`; the sphere's
+  `rolling_sphere.roll_sphere`), and
 * the C kernel in putter/world/_plane_roll.c, driven by putter/world/plane_roll.py, which runs the same
-  loop for as many samples as the ball stays clear of the cup zone (a skidding ball's one sample at
-  a time, its slip checked here between them).
+  loop for as many samples as the ball stays clear of the cup zone (with MuJoCo's plane, a skidding
+  ball's one sample at a time, its slip checked here between them).
 
 The Python loop stays as the production fallback rather than moving into the tests: the kernel
 is an optional extension (setup.py), so an install without a C compiler still plays every putt,
 with the same results, more slowly. It also takes the samples near the cup and every
-heightfield sample, which the kernel does not. tests/test_plane_roll.py compares the two bit for
-bit, so a change to one that is not made to the other fails there.
+heightfield sample, which the kernel does not. tests/test_plane_roll.py and tests/test_rolling_sphere.py
+compare the two bit for bit, so a change to one that is not made to the other fails there.
 """
 
 from __future__ import annotations
@@ -149,10 +154,11 @@ class Samples:
 class Roll:
     """The roll of one scene's ball (a `putter.world.scene.Scene` and its MjData). With a tangent plane, a
     sample rolls on the plane while the ball cannot reach the cup zone within it, and on the
-    heightfields otherwise; with `compiled` and the kernel built, the plane's samples roll in C. While
-    the ball skids (`skidding`: from the strike until its contact point stops slipping) it steps on
-    the plane at the scene's skid timestep (in C too, a sample at a time), with the friction of a skid
-    (`set_skidding`).
+    heightfields otherwise; with `compiled` and the kernel built, the plane's samples roll in C. On the
+    plane, the rolling sphere moves the ball (plane_physics "rolling_sphere"), or MuJoCo does: then,
+    while the ball skids (`skidding`: from the strike until its contact point stops slipping) it
+    steps on the plane at the scene's skid timestep (in C too, a sample at a time), with the friction
+    of a skid (`set_skidding`).
 
     Args:
       scene, data: the scene and the data its putts step.

@@ -80,7 +80,7 @@ class SceneSettings:
     # With "tangent_plane", what moves the ball on the plane: "mujoco" (MuJoCo's contact with the plane, as
     # above) or "rolling_sphere" (putter/world/rolling_sphere.py: a rigid sphere sliding, rolling and flying
     # over the plane in substeps of `sphere_timestep_s`, without MuJoCo; the cup zone stays MuJoCo's).
-    plane_physics: str = "mujoco"
+    plane_physics: str = "rolling_sphere"
     sphere_timestep_s: float = 0.0005
 
     def __post_init__(self):
@@ -88,8 +88,6 @@ class SceneSettings:
             raise ValueError(f"roll_contact: {self.roll_contact!r} is not one of {', '.join(ROLL_CONTACTS)}")
         if self.plane_physics not in PLANE_PHYSICS:
             raise ValueError(f"plane_physics: {self.plane_physics!r} is not one of {', '.join(PLANE_PHYSICS)}")
-        if self.plane_physics != "mujoco" and self.roll_contact != "tangent_plane":
-            raise ValueError(f"plane_physics: {self.plane_physics!r} needs roll_contact 'tangent_plane'")
         if not (isinstance(self.cup_segments, int) and self.cup_segments >= 8):
             raise ValueError(f"cup_segments: {self.cup_segments!r} is not a whole number of at least 8")
         if self.crossed_hfield is None:
@@ -98,7 +96,8 @@ class SceneSettings:
 
 def calibration_of(settings: SceneSettings) -> str:
     """The stimp calibration table that `settings` roll with: its roll_contact's, or the rolling sphere's."""
-    return "rolling_sphere" if settings.plane_physics == "rolling_sphere" else settings.roll_contact
+    sphere = settings.roll_contact == "tangent_plane" and settings.plane_physics == "rolling_sphere"
+    return "rolling_sphere" if sphere else settings.roll_contact
 
 
 @lru_cache(maxsize=None)
@@ -108,11 +107,11 @@ def _stimp_table(calibration: str) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(table["stimp_ft"], float), np.asarray(table["rolling_friction"], float)
 
 
-def rolling_friction_for_stimp(stimp_ft: float, calibration: str = SceneSettings.roll_contact) -> float:
-    """Rolling friction giving `stimp_ft` on flat ground with the table `calibration` (`calibration_of`):
-    log-log interpolation of its calibration table (scripts/calibrate_stimp.py); theory says
-    mu_r = 7 r v^2 / (10 g d)."""
-    stimp, mu = _stimp_table(calibration)
+def rolling_friction_for_stimp(stimp_ft: float, calibration: str | None = None) -> float:
+    """Rolling friction giving `stimp_ft` on flat ground with the table `calibration` (`calibration_of`;
+    None: the default settings'): log-log interpolation of its calibration table
+    (scripts/calibrate_stimp.py); theory says mu_r = 7 r v^2 / (10 g d)."""
+    stimp, mu = _stimp_table(calibration_of(SceneSettings()) if calibration is None else calibration)
     slope = np.diff(np.log(mu)) / np.diff(np.log(stimp))
     i = int(np.clip(np.searchsorted(stimp, stimp_ft) - 1, 0, len(stimp) - 2))
     return float(mu[i] * (stimp_ft / stimp[i]) ** slope[i])
