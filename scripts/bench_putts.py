@@ -12,9 +12,11 @@ state (mjSTATE_INTEGRATION, the plane's placement included) and the model's sett
 and then each call is stepped again from its kept state with nothing else around it. So each phase's
 bare cost is that of the same steps from the same states, contacts and all: the stroke (1 ms), the
 strike (the strike timestep), the skid and the roll on the tangent plane, and the cup zone (the
-heightfields at the cup timestep). What the putt loop spends beyond them (placing the plane, the
-samples, the stop checks, the Python between) is the "loop" row; "putt loop / bare mj_step" is the
-putt loop's time over the bare steps' sum. Reports medians over repeats.
+heightfields at the cup timestep). With the rolling sphere (the default plane physics) the skid and
+the roll away from the cup take no mj_step: their row is the time of the sphere's kernel calls in the
+putt loop. What the putt loop spends beyond them (the samples, the stop checks, the Python between)
+is the "loop" row; "putt loop / bare mj_step" is the putt loop's time over the bare steps' sum, and
+"/ (bare mj_step + the sphere)" over that and the sphere's time. Reports medians over repeats.
 
 Then the cost of recording (putter/views/recording/): the same putts, each logged with
 `Recorder.log_putt` to an .rrd file, at full rate and with --rerun-every 10; the time includes
@@ -169,10 +171,38 @@ def phase_breakdown(label: str, sim: PuttSimulator, putts, repeats: int) -> None
         if steps:
             print(f"| {PHASE_NAMES[phase]} | {steps / n:.0f} | {seconds / steps * 1e6:.1f} | {seconds / n * 1e3:.2f} "
                   f"| {seconds / loop_s:.1%} |")
-    loop_only = loop_s - bare_s
+    sphere_s = statistics.median(sphere_seconds(sim, putts) for _ in range(repeats))
+    if sphere_s:
+        print(f"| the rolling sphere's samples (skid, roll and flight away from the cup, in C) | | | "
+              f"{sphere_s / n * 1e3:.2f} | {sphere_s / loop_s:.1%} |")
+    loop_only = loop_s - bare_s - sphere_s
     print(f"| the loop beyond mj_step (plane placing, samples, stop checks, Python) | | | {loop_only / n * 1e3:.2f} "
           f"| {loop_only / loop_s:.1%} |")
-    print(f"putt loop / bare mj_step of the same steps: {loop_s / bare_s:.3f}")
+    print(f"putt loop / bare mj_step of the same steps: {loop_s / bare_s:.3f}"
+          + (f"; putt loop / (bare mj_step + the sphere): {loop_s / (bare_s + sphere_s):.3f}" if sphere_s else ""))
+
+
+def sphere_seconds(sim: PuttSimulator, putts) -> float:
+    """The time `putts` spend in the rolling sphere's kernel calls (0 without the sphere or the kernel)."""
+    kernel = sim.roll._kernel
+    if kernel is None or sim.roll._sphere is None:
+        return 0.0
+    spent, run_sphere = [0.0], kernel.run_sphere
+
+    def timed(*args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return run_sphere(*args, **kwargs)
+        finally:
+            spent[0] += time.perf_counter() - start
+
+    kernel.run_sphere = timed
+    try:
+        for swing, direction in putts:
+            sim.putt(swing, direction)
+    finally:
+        del kernel.run_sphere
+    return spent[0]
 
 
 def table5_putts(seeds: int, putts: int) -> list[tuple[PuttSimulator, list, str]]:

@@ -4,7 +4,7 @@
 
 For random greens (putter.lab.experiments.runs.random_green_for) it plays 12 putts each (swing 1.0, 1.5,
 2.0 and 2.5 rad/s, aimed 2 deg either side of and at the hole) with every candidate setting and
-prints, against the same putts on the tangent plane stepped with RK4 at 0.25 ms (the reference),
+prints, against the same putts on MuJoCo's tangent plane stepped with RK4 at 0.25 ms (the reference),
 the median, 90th percentile and largest distance between resting points, and the time per putt
 relative to the default (measured in this run). Each setting uses its roll contact's stimp
 table as is, so part of a difference is the calibration's (a 0.25 ms roll is not recalibrated).
@@ -21,13 +21,16 @@ from putter.lab.experiments.runs import random_green_for
 from putter.world.scene import SceneSettings
 from putter.world.sim import PuttSimulator
 
+MUJOCO = dict(plane_physics="mujoco")
 SETTINGS = {
-    "tangent plane, RK4 0.25 ms (reference)": SceneSettings(plane_integrator="RK4", plane_timestep_s=0.00025),
-    "tangent plane, RK4 10 ms (default)": SceneSettings(),
-    "tangent plane, RK4 5 ms": SceneSettings(plane_integrator="RK4", plane_timestep_s=0.005),
-    "tangent plane, implicitfast 2 ms": SceneSettings(plane_integrator="implicitfast", plane_timestep_s=0.002),
-    "tangent plane, implicitfast 2 ms, the skid RK4": SceneSettings(plane_integrator="implicitfast",
-                                                                    plane_timestep_s=0.002, skid_integrator="RK4"),
+    "MuJoCo's plane, RK4 0.25 ms (reference)": SceneSettings(**MUJOCO, plane_integrator="RK4", plane_timestep_s=0.00025),
+    "the rolling sphere, skidding in 0.5 ms and rolling in 2 ms substeps (default)": SceneSettings(),
+    "the rolling sphere, 0.1 ms substeps": SceneSettings(sphere_timestep_s=0.0001, sphere_roll_timestep_s=0.0001),
+    "the rolling sphere, rolling in 0.5 ms substeps": SceneSettings(sphere_roll_timestep_s=0.0005),
+    "MuJoCo's plane, RK4 10 ms": SceneSettings(**MUJOCO),
+    "MuJoCo's plane, RK4 5 ms": SceneSettings(**MUJOCO, plane_integrator="RK4", plane_timestep_s=0.005),
+    "MuJoCo's plane, implicitfast 2 ms, the skid RK4": SceneSettings(**MUJOCO, plane_integrator="implicitfast",
+                                                                     plane_timestep_s=0.002, skid_integrator="RK4"),
     "heightfield, RK4 1 ms, crossed twin": SceneSettings(roll_contact="hfield"),
 }
 

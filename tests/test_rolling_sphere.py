@@ -20,9 +20,8 @@ needs_kernel = pytest.mark.skipif(plane_roll.KERNEL is None, reason="putter.worl
 G, R, MU = 9.81, 0.021335, 0.4
 
 
-def _params(dt=0.0005, resistance=0.08):
-    return plane_roll.SphereParams(gravity=G, radius=R, skid_mu=MU, roll_resistance=resistance, timestep_s=dt,
-                                   substeps=1)
+def _params(resistance=0.08):
+    return plane_roll.SphereParams(gravity=G, radius=R, skid_mu=MU, roll_resistance=resistance)
 
 
 def _flat(x, y):
@@ -37,7 +36,7 @@ def test_a_skid_substep_is_coulomb_friction_on_a_sliding_sphere():
     """On the flat, a ball sliding at 1 m/s without spin: v loses mu g dt, and w gains 5/2 mu g dt / r
     about the axis it rolls on (I = 2/5 m r^2)."""
     dt, b = 0.0005, _ball(v=(1.0, 0.0, 0.0))
-    assert rolling_sphere.substep(_flat, _params(dt), b, Mode.SKID) is Mode.SKID
+    assert rolling_sphere.substep(_flat, _params(), b, Mode.SKID, dt) is Mode.SKID
     assert b[rolling_sphere.VX] == pytest.approx(1.0 - MU * G * dt, rel=1e-12)
     assert b[rolling_sphere.WY] == pytest.approx(2.5 * MU * G * dt / R, rel=1e-12)
     assert b[rolling_sphere.PX] == pytest.approx(1.0 + dt - 0.5 * MU * G * dt * dt, rel=1e-12)
@@ -47,7 +46,7 @@ def test_a_skid_ends_rolling_at_five_sevenths_of_its_speed():
     """A sphere launched sliding without spin rolls from 5/7 of its speed on, after (2/7) v0 / (mu g)."""
     b, mode, t = _ball(v=(2.0, 0.0, 0.0)), Mode.SKID, 0.0
     while mode is Mode.SKID:
-        mode = rolling_sphere.substep(_flat, _params(resistance=0.0), b, mode)
+        mode = rolling_sphere.substep(_flat, _params(resistance=0.0), b, mode, 0.0005)
         t += 0.0005
     assert mode is Mode.ROLL
     assert b[rolling_sphere.VX] == pytest.approx(5 / 7 * 2.0, rel=1e-9)
@@ -59,7 +58,7 @@ def test_a_landing_takes_mu_of_the_normal_impulse_off_the_slip():
     """Coming down at 0.1 m/s while sliding at 1 m/s: the normal speed is lost, and the slip loses
     mu x 0.1 m/s of the ball's speed; the ball skids on."""
     b = _ball(v=(1.0, 0.0, -0.1), z=R + 1e-6)
-    mode = rolling_sphere.substep(_flat, _params(dt=1e-4), b, Mode.FLIGHT)
+    mode = rolling_sphere.substep(_flat, _params(), b, Mode.FLIGHT, 1e-4)
     assert mode is Mode.SKID
     vz_landing = -0.1 - G * 1e-4
     assert b[rolling_sphere.VZ] == 0.0 and b[rolling_sphere.PZ] == R
@@ -70,10 +69,10 @@ def test_a_landing_takes_mu_of_the_normal_impulse_off_the_slip():
 def test_a_rolling_ball_brakes_at_five_sevenths_of_its_resistance_and_stops():
     """v' = -5/7 (mu_r / r) g on the flat; it stops, and stays."""
     dt, resistance, b = 0.0005, 0.08, _ball(v=(0.3, 0.0, 0.0), w=(0.0, 0.3 / R, 0.0))
-    rolling_sphere.substep(_flat, _params(dt, resistance), b, Mode.ROLL)
+    rolling_sphere.substep(_flat, _params(resistance), b, Mode.ROLL, dt)
     assert b[rolling_sphere.VX] == pytest.approx(0.3 - 5 / 7 * resistance * G * dt, rel=1e-12)
     for _ in range(2000):
-        rolling_sphere.substep(_flat, _params(dt, resistance), b, Mode.ROLL)
+        rolling_sphere.substep(_flat, _params(resistance), b, Mode.ROLL, dt)
     assert b[rolling_sphere.VX] == 0.0 and b[rolling_sphere.PX] == pytest.approx(1.0 + 0.09 / (2 * 5 / 7 * resistance * G),
                                                                                  abs=1e-3)
 
@@ -88,7 +87,7 @@ def test_a_ball_at_rest_holds_on_slopes_below_its_resistance(slope, holds):
     b = _ball()
     b[rolling_sphere.PZ] = 2.0 * slope + R * math.sqrt(1 + slope * slope)
     for _ in range(200):
-        rolling_sphere.substep(incline, _params(resistance=0.08), b, Mode.ROLL)
+        rolling_sphere.substep(incline, _params(resistance=0.08), b, Mode.ROLL, 0.0005)
     if holds:
         assert b[rolling_sphere.PY] == 2.0
     else:  # down the slope at 5/7 g (sin a - mu_r / r cos a) for 0.1 s; y is cos a of the way along it

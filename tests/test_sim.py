@@ -174,3 +174,15 @@ def test_each_phase_steps_the_model_as_the_scene_says():
     s.enter(m, "plane")  # a putt starts from its own phase whatever the model was left in
     after = sim.putt(1.1, 90.0)
     assert before.final_position_m.tobytes() == after.final_position_m.tobytes()
+
+
+def test_the_ball_rests_still_while_the_head_swings_down():
+    """Far from the ball the stroke skips the contacts and holds the ball where it settled on the green:
+    until the strike it moves by less than a micrometre, and sits as deep in the green as a ball at rest."""
+    sim = PuttSimulator(flat_green(), result_cache_size=0)
+    samples = sim.stroke(1.5, 90.0)
+    before_strike = samples.arrays()["ball_positions_m"][:-2]
+    assert len(before_strike) > 5
+    assert np.ptp(before_strike, axis=0).max() < 1e-6
+    settled_depth_m = sim.scene.ball_rest_height(before_strike[0][:2]) - before_strike[0][2]
+    assert 0.0 < settled_depth_m < 2e-5  # the soft contact carries the ball's weight a few micrometres in

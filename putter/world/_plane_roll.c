@@ -143,8 +143,8 @@ enum { FLIGHT = 0, SKID = 1, ROLL = 2 };
 
 typedef struct {
     double gravity, radius, skid_mu, roll_resistance;  /* g, r, the skid's mu_s, mu_r / r */
-    double timestep_s;                                 /* a substep */
-    int64_t substeps;                                  /* substeps per trajectory sample */
+    double timestep_s, roll_timestep_s;                /* a substep: flying or skidding, and rolling */
+    int64_t substeps, roll_substeps;                   /* the substeps of a trajectory sample */
 } Sphere;
 
 /* The ball: centre p, orientation q (w, x, y, z), velocity v, angular velocity w in the world frame. */
@@ -228,8 +228,8 @@ static void move(double *b, const double a[3], double dt) {
 }
 
 /* One substep of the sphere (putter.world.rolling_sphere.substep). */
-static void substep(const Params *p, const Sphere *sp, double *b, int64_t *mode) {
-    double n[3], dt = sp->timestep_s, g = sp->gravity, r = sp->radius;
+static void substep(const Params *p, const Sphere *sp, double *b, int64_t *mode, double dt) {
+    double n[3], g = sp->gravity, r = sp->radius;
     if (*mode == FLIGHT) {
         double a[3] = {0.0, 0.0, -g};
         move(b, a, dt);
@@ -311,9 +311,13 @@ int roll_sphere(const Params *p, const Sphere *sp, State *s, double *b, int64_t 
         double reach_m = length(b[VX], b[VY]) * (double)p->sample_steps * p->timestep_s;
         if (!(length(b[PX] - p->hole_x, b[PY] - p->hole_y) - reach_m >= p->zone_m)) return ZONE;
         if (*n >= s->capacity) return FULL;
-        for (int64_t k = 0; k < sp->substeps; k++) {
-            substep(p, sp, b, mode);
-            *time += sp->timestep_s;
+        /* a sample begun rolling takes the roll's substeps; one begun in the air or skidding, the skid's */
+        int rolling = *mode == ROLL;
+        int64_t substeps = rolling ? sp->roll_substeps : sp->substeps;
+        double dt = rolling ? sp->roll_timestep_s : sp->timestep_s;
+        for (int64_t k = 0; k < substeps; k++) {
+            substep(p, sp, b, mode, dt);
+            *time += dt;
         }
         int64_t row = (*n)++;
         s->times[row] = *time;

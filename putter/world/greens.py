@@ -161,15 +161,17 @@ class Green:
             dist = np.minimum(dist, np.linalg.norm(xy - (a + t[..., None] * ab), axis=-1))
         return float(dist) if dist.ndim == 0 else dist
 
-    def slope_at(self, xy) -> float:
-        """Steepest slope (rise over run) of the bilinear surface at one point, by central differences
-        one grid cell wide."""
+    def gradient_at(self, xy) -> tuple[float, float]:
+        """(dh/dx, dh/dy) of the bilinear surface at one point, by central differences one grid cell wide."""
         n_rows, n_cols = self.heights_m.shape
         step = min(self.size_m[0] / (n_cols - 1), self.size_m[1] / (n_rows - 1))
         x, y = _pair(xy)
-        gradient = [(self.height_at((x + dx, y + dy)) - self.height_at((x - dx, y - dy))) / (2 * step)
-                    for dx, dy in ((step, 0.0), (0.0, step))]
-        return float(math.hypot(*gradient))
+        return tuple(float(self.height_at((x + dx, y + dy)) - self.height_at((x - dx, y - dy))) / (2 * step)
+                     for dx, dy in ((step, 0.0), (0.0, step)))
+
+    def slope_at(self, xy) -> float:
+        """Steepest slope (rise over run) of the bilinear surface at one point (`gradient_at`)."""
+        return float(math.hypot(*self.gradient_at(xy)))
 
     def height_at(self, xy) -> np.ndarray | float:
         """Bilinear height (m) at points (..., 2); points off the grid take the nearest edge value."""

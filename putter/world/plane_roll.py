@@ -62,7 +62,7 @@ class SphereParams(ctypes.Structure):
     """The rolling sphere's constants (putter.world.rolling_sphere), the kernel's `Sphere`."""
 
     _fields_ = [("gravity", _D), ("radius", _D), ("skid_mu", _D), ("roll_resistance", _D),
-                ("timestep_s", _D), ("substeps", _I64)]
+                ("timestep_s", _D), ("roll_timestep_s", _D), ("substeps", _I64), ("roll_substeps", _I64)]
 
 
 class _State(ctypes.Structure):

@@ -197,9 +197,11 @@ class Roll:
         self._sphere = self._sphere_ball = None
         self._sphere_mode = rolling_sphere.Mode.ROLL
         if scene.plane is not None and scene.plane_physics == "rolling_sphere":
-            self._sphere = SphereParams(gravity=-float(scene.model.opt.gravity[2]), radius=self._radius_m,
-                                        skid_mu=self._skid_sliding, timestep_s=scene.sphere_timestep_s,
-                                        substeps=self._steps_per_sample(scene.sphere_timestep_s, "sphere_timestep_s"))
+            self._sphere = SphereParams(
+                gravity=-float(scene.model.opt.gravity[2]), radius=self._radius_m, skid_mu=self._skid_sliding,
+                timestep_s=scene.sphere_timestep_s, roll_timestep_s=scene.sphere_roll_timestep_s,
+                substeps=self._steps_per_sample(scene.sphere_timestep_s, "sphere_timestep_s"),
+                roll_substeps=self._steps_per_sample(scene.sphere_roll_timestep_s, "sphere_roll_timestep_s"))
         self._others_qvel = np.ones(scene.model.nv, bool)  # the dofs but the ball's: the arm, held during the sphere
         self._others_qvel[scene.ball_qvel] = False
 
@@ -410,10 +412,8 @@ class Roll:
 
     def _sphere_sample(self) -> None:
         """One trajectory sample of the sphere (as roll_sphere steps it), unrecorded."""
-        ball, surface, time_s = self._sphere_state(), self.scene.plane.surface, self.data.time
-        for _ in range(self._sphere.substeps):
-            self._sphere_mode = rolling_sphere.substep(surface, self._sphere, ball, self._sphere_mode)
-            time_s += self._sphere.timestep_s
+        self._sphere_mode, time_s = rolling_sphere.sample(self.scene.plane.surface, self._sphere, self._sphere_state(),
+                                                          self._sphere_mode, self.data.time)
         self._sphere_left(time_s)
 
     def _end_a_finished_skid(self) -> None:

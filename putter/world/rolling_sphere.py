@@ -109,10 +109,10 @@ def _move(b: list, a, dt: float) -> None:
         b[VX + k] += a[k] * dt
 
 
-def substep(surface, sp: SphereParams, b: list, mode: Mode) -> Mode:
+def substep(surface, sp: SphereParams, b: list, mode: Mode, dt: float) -> Mode:
     """Advance the sphere `b` (13 floats: centre, orientation w x y z, velocity, world angular velocity)
-    by one substep in `mode`; returns the mode after it."""
-    dt, g, r = sp.timestep_s, sp.gravity, sp.radius
+    by one substep of `dt` in `mode`; returns the mode after it."""
+    g, r = sp.gravity, sp.radius
     if mode is Mode.FLIGHT:
         _move(b, [0.0, 0.0, -g], dt)
         _turn(b, dt)
@@ -173,6 +173,17 @@ def substep(surface, sp: SphereParams, b: list, mode: Mode) -> Mode:
     return mode
 
 
+def sample(surface, sp: SphereParams, b: list, mode: Mode, time_s: float) -> tuple[Mode, float]:
+    """One trajectory sample of substeps: the roll's (`roll_timestep_s`) if it begins rolling, else the
+    skid's (`timestep_s`, also in the air). Returns the mode and the time after it."""
+    rolling = mode is Mode.ROLL
+    dt = sp.roll_timestep_s if rolling else sp.timestep_s
+    for _ in range(sp.roll_substeps if rolling else sp.substeps):
+        mode = substep(surface, sp, b, mode, dt)
+        time_s += dt
+    return mode, time_s
+
+
 def roll_sphere(roll, sp: SphereParams, samples, b: list, mode: Mode, *, still: int, rest_speed_mps: float,
                 time_limit_s: float, rest_samples: int, sample_limit: int, time_s: float):
     """The C kernel's roll_sphere in Python: sample after sample while the ball cannot reach the cup zone
@@ -187,9 +198,7 @@ def roll_sphere(roll, sp: SphereParams, samples, b: list, mode: Mode, *, still: 
             return Stop.ZONE, mode, still, time_s
         if samples.count == samples.capacity:
             samples.grow()
-        for _ in range(sp.substeps):
-            mode = substep(surface, sp, b, mode)
-            time_s += sp.timestep_s
+        mode, time_s = sample(surface, sp, b, mode, time_s)
         times, ball, arm_pos_out, arm_quat_out = samples.buffers()
         row = samples.count
         times[row], ball[row], arm_pos_out[row], arm_quat_out[row] = time_s, b[:7], arm_pos, arm_quat

@@ -17,7 +17,6 @@ from functools import lru_cache
 
 import mujoco
 import numpy as np
-from scipy.ndimage import map_coordinates
 
 from putter.world.assets import SCENE_XML, STIMP_CALIBRATION
 from putter.world.contact_plane import TangentPlane
@@ -78,10 +77,12 @@ class SceneSettings:
     # keeps the template's timestep, which its stimp calibration was made at.
     cup_timestep_s: float = 0.0005
     # With "tangent_plane", what moves the ball on the plane: "mujoco" (MuJoCo's contact with the plane, as
-    # above) or "rolling_sphere" (putter/world/rolling_sphere.py: a rigid sphere sliding, rolling and flying
-    # over the plane in substeps of `sphere_timestep_s`, without MuJoCo; the cup zone stays MuJoCo's).
+    # above) or "rolling_sphere" (putter/world/rolling_sphere.py: a rigid sphere flying and sliding over the
+    # plane in substeps of `sphere_timestep_s`, and rolling in substeps of `sphere_roll_timestep_s`, without
+    # MuJoCo; the cup zone stays MuJoCo's).
     plane_physics: str = "rolling_sphere"
     sphere_timestep_s: float = 0.0005
+    sphere_roll_timestep_s: float = 0.002
 
     def __post_init__(self):
         if self.roll_contact not in ROLL_CONTACTS:
@@ -128,13 +129,24 @@ def hole_aligned_axes(green, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
     return axes[0], axes[1]
 
 
+def _linear_weights(coordinates: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """For coordinates along an axis of `count` samples (clamped to its ends): the lower sample of each
+    and the weight of the upper one."""
+    clamped = np.clip(coordinates, 0.0, count - 1.0)
+    lower = np.minimum(clamped.astype(int), count - 2)
+    return lower, clamped - lower
+
+
 def resample_heights(green, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
-    """The green's heights bilinearly resampled at grid axes (x_m, y_m); rows along y."""
-    src_rows, src_cols = green.heights_m.shape
-    rows = y_m / green.size_m[1] * (src_rows - 1)
-    cols = x_m / green.size_m[0] * (src_cols - 1)
-    grid_r, grid_c = np.meshgrid(rows, cols, indexing="ij")
-    return map_coordinates(green.heights_m, [grid_r, grid_c], order=1, mode="nearest")
+    """The green's heights bilinearly resampled at grid axes (x_m, y_m), points beyond its edges taking
+    the edge's heights; rows along y. Bilinear interpolation on a grid of axes is separable: along y,
+    then along x."""
+    heights = green.heights_m
+    src_rows, src_cols = heights.shape
+    i, fy = _linear_weights(y_m / green.size_m[1] * (src_rows - 1), src_rows)
+    j, fx = _linear_weights(x_m / green.size_m[0] * (src_cols - 1), src_cols)
+    along_y = heights[i] * (1.0 - fy)[:, None] + heights[i + 1] * fy[:, None]
+    return along_y[:, j] * (1.0 - fx) + along_y[:, j + 1] * fx
 
 
 CUP_FLOOR_M = 0.02  # the thickness of the cup's floor (add_cup)
@@ -228,6 +240,7 @@ class Scene:
     roll_timestep_s: float | None = None  # the "roll" phase's: cup_timestep_s with the plane, else timestep_s
     plane_physics: str = "mujoco"  # SceneSettings'
     sphere_timestep_s: float | None = None
+    sphere_roll_timestep_s: float | None = None
 
     def set_rolling_friction(self, model: mujoco.MjModel, rolling_friction: float) -> None:
         """The third friction component of the ball and of everything it rolls on."""
@@ -255,7 +268,7 @@ class Scene:
             "skid": (self.skid_integrator, self.skid_timestep_s),
         }[phase]
         model.opt.integrator, model.opt.timestep = integrator, timestep_s
-        if self.plane is not None:
+        if self.plane is not None and self.plane_physics == "mujoco":  # the rolling sphere leaves MuJoCo's plane off
             self.use_plane(model, phase in ("plane", "skid"))
 
     def phase_of(self, model: mujoco.MjModel) -> str:
@@ -386,7 +399,8 @@ def build_scene(green, settings: SceneSettings = SceneSettings()) -> Scene:
             plane_integrator=_integrator(settings.plane_integrator), plane_timestep_s=settings.plane_timestep_s,
             skid_integrator=_integrator(settings.skid_integrator or settings.plane_integrator),
             cup_zone_radius_m=settings.cup_zone_radius_m, skid_timestep_s=settings.skid_timestep_s,
-            plane_physics=settings.plane_physics, sphere_timestep_s=settings.sphere_timestep_s)),
+            plane_physics=settings.plane_physics, sphere_timestep_s=settings.sphere_timestep_s,
+            sphere_roll_timestep_s=settings.sphere_roll_timestep_s)),
     )
     if plane is not None:
         scene.use_plane(model, False)

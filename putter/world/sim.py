@@ -26,6 +26,8 @@ STRIKE_ZONE_RAD = 0.002  # within this swing angle of the ball (the head meets i
 # step at 2 m/s. Left to the step grid, the contact would begin anywhere within a step, and the launch would
 # jump by up to 2 % between commands a thousandth apart (docs/RESULTS.md, "Launch").
 CONTACT_START_OVERLAP_M = 1e-6
+DISABLE_CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+SETTLE_S = 0.1  # the ball set down on the green rests in its contact within this (solref's 5 ms time constant)
 RAISED_ARM_RAD = -1.0  # swing angle that parks the head clear of a released ball
 MIN_SWING_RADPS = 0.1  # slower swings barely reach the ball; the velocity motor's range starts here
 PATH_START_RADIUS_M = 2 * BALL_DIAMETER_M
@@ -170,6 +172,17 @@ class PuttSimulator:
         self.swing_limits_radps = (MIN_SWING_RADPS, float(hi))
         lo, hi = np.degrees(self.model.actuator_ctrlrange[self.scene.direction_actuator])
         self.direction_limits_deg = (float(lo), float(hi))
+        self._settled_ball_qpos = self._settle_the_ball()
+
+    def _settle_the_ball(self) -> np.ndarray:
+        """The ball's qpos at rest on the green at the start: set down there (`reset`), then stepped
+        with the arm held at the top of its backswing for SETTLE_S, as long as the soft contact takes to
+        carry its weight."""
+        self.reset(0.0, 0.0)
+        steps = int(round(SETTLE_S / self.scene.timestep_s))
+        mujoco.mj_step(self.model, self.data, steps)
+        check_health(self.data)
+        return self.data.qpos[self.scene.ball_qpos].copy()
 
     # -- commands -----------------------------------------------------------------
     def check_command(self, swing_radps: float, direction_deg: float) -> None:
@@ -236,8 +249,9 @@ class PuttSimulator:
         return result
 
     def release(self, position_m, velocity_mps) -> PuttResult:
-        """Set the ball down at `position_m` (x, y) already rolling at `velocity_mps` (vx, vy),
-        with the arm lifted clear: a stimpmeter release, or a ball arriving at the cup."""
+        """Set the ball down at `position_m` (x, y) already rolling at `velocity_mps` (vx, vy; along the
+        green's slope there, so its vertical speed follows the slope), with the arm lifted clear: a
+        stimpmeter release, or a ball arriving at the cup."""
         (x, y), (vx, vy) = np.asarray(position_m, float), np.asarray(velocity_mps, float)
         self.reset(self.swing_limits_radps[1], 0.0)
         s, d = self.scene, self.data
@@ -245,7 +259,11 @@ class PuttSimulator:
         d.ctrl[s.swing_actuator] = 0.0
         d.qpos[s.ball_qpos][:3] = [x, y, s.ball_rest_height((x, y))]
         radius = self.model.geom_size[s.ball_geom][0]
-        d.qvel[s.ball_qvel] = [vx, vy, 0.0, -vy / radius, vx / radius, 0.0]  # pure rolling
+        # along the green (its slope lifts the velocity), rolling: w = n x v / r, n the green's normal
+        slope_x, slope_y = self.green.gradient_at((x, y))
+        velocity = np.array([vx, vy, slope_x * vx + slope_y * vy])
+        normal = np.array([-slope_x, -slope_y, 1.0]) / math.sqrt(1.0 + slope_x**2 + slope_y**2)
+        d.qvel[s.ball_qvel] = [*velocity, *(np.cross(normal, velocity) / radius)]
         mujoco.mj_forward(self.model, d)
         return self._roll_out(self.new_samples(), float("nan"), float("nan"), launch=(vx, vy))
 
@@ -267,16 +285,29 @@ class PuttSimulator:
         m, d, s = self.model, self.data, self.scene
         sample_s, last_sample_s = SAMPLE_STEPS * s.timestep_s, d.time
         # Far from the ball, step in chunks of a sample, then one step at a time: the head cannot
-        # cover the gap left within one chunk or step.
+        # cover the gap left within one chunk or step. Nothing touches there but the resting ball and
+        # the green, so the chunks skip the contacts (the ball's on the heightfield is most of a step's
+        # cost), and the ball is held where it rests, settled into the green (`_settle_the_ball`); the
+        # single steps before the strike step it on the green again, so that the strike meets a ball
+        # pressed on the green by its weight, its contact as settled as if it had never been held.
+        ball_qpos, ball_qvel = d.qpos[s.ball_qpos], d.qvel[s.ball_qvel]
         for steps in (SAMPLE_STEPS, 1):
             gap_rad = 2.0 * d.ctrl[s.swing_actuator] * steps * s.timestep_s
-            while d.qpos[s.swing_qpos] + gap_rad < -STRIKE_ZONE_RAD:
-                mujoco.mj_step(m, d, steps)
-                samples.steps["stroke"] += steps
-                check_health(d)
-                if d.time - last_sample_s >= sample_s - 1e-9:
-                    samples.take()
-                    last_sample_s = d.time
+            held = steps > 1
+            if held:
+                m.opt.disableflags |= DISABLE_CONTACT
+            try:
+                while d.qpos[s.swing_qpos] + gap_rad < -STRIKE_ZONE_RAD:
+                    mujoco.mj_step(m, d, steps)
+                    if held:
+                        ball_qpos[:], ball_qvel[:] = self._settled_ball_qpos, 0.0
+                    samples.steps["stroke"] += steps
+                    check_health(d)
+                    if d.time - last_sample_s >= sample_s - 1e-9:
+                        samples.take()
+                        last_sample_s = d.time
+            finally:
+                m.opt.disableflags &= ~DISABLE_CONTACT
         s.enter(m, "strike")
         m.opt.disableactuator = 1 << int(m.actuator_group[s.swing_actuator])
         self.roll.set_skidding(True)  # the struck ball slides on the green
