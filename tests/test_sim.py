@@ -181,7 +181,7 @@ def test_the_ball_rests_still_while_the_head_swings_down():
     until the strike it moves by less than a micrometre, and sits as deep in the green as a ball at rest."""
     sim = PuttSimulator(flat_green(), result_cache_size=0)
     samples = sim.stroke(1.5, 90.0)
-    before_strike = samples.arrays()["ball_positions_m"][:-2]
+    before_strike = samples.arrays()["ball_positions_m"][1:-2]  # the first row is the reset's, before it settled
     assert len(before_strike) > 5
     assert np.ptp(before_strike, axis=0).max() < 1e-6
     settled_depth_m = sim.scene.ball_rest_height(before_strike[0][:2]) - before_strike[0][2]
