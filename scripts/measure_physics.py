@@ -104,9 +104,10 @@ def cell(outcome: str, deflection: float) -> str:
 # ---- straight rolls -------------------------------------------------------------
 
 def contact_chatter(sim, bearing, distance_m=3.0) -> tuple[float, float, float]:
-    """(share of 10 ms trajectory samples with no ball contact, rms vertical speed m/s, highest rise of
-    the ball's bottom above the ground m) while a straight roll as `straight_roll_drift_m` slows from its
-    release to 0.05 m/s, stepped as `putt` steps it (Roll.step_sample)."""
+    """(share of 10 ms trajectory samples with the ball off the ground (Roll.touches_the_green), rms
+    vertical speed m/s, highest rise of the ball's bottom above the ground m) while a straight roll as
+    `straight_roll_drift_m` slows from its release to 0.05 m/s, stepped as `putt` steps it
+    (Roll.step_sample)."""
     speed = straight_roll_speed_mps(sim.green.stimp_ft, distance_m)
     limit = sim.time_limit_s
     sim.time_limit_s = 0.0  # the release then returns after its first 10 steps, and we step on
@@ -119,7 +120,7 @@ def contact_chatter(sim, bearing, distance_m=3.0) -> tuple[float, float, float]:
     while np.linalg.norm(d.qvel[s.ball_qvel][:3]) > 0.05:
         sim.roll.step_sample(counts)
         steps += 1
-        free += not any(s.ball_geom in (int(a), int(b)) for a, b in d.contact.geom[: d.ncon])
+        free += not sim.roll.touches_the_green()
         vz.append(float(d.qvel[s.ball_qvel][2]))
         rise = max(rise, float(d.qpos[s.ball_qpos][2]) - BALL_RADIUS_M)
     return free / steps, float(np.sqrt(np.mean(np.square(vz)))), rise
@@ -357,7 +358,7 @@ def section_drift(bounds: Bounds, args) -> None:
 
     rows = []
     ours = SceneSettings()
-    for key, label in (("wide", f"ours: the tangent plane ({ours.plane_integrator}, {ours.plane_timestep_s * 1000:g} ms)"),
+    for key, label in (("wide", f"ours: the rolling sphere ({ours.sphere_roll_timestep_s * 1000:g} ms substeps)"),
                        ("wide_plain", 'the heightfield: roll_contact="hfield" (RK4 1 ms, crossed twin)')):
         r = rolls(key)
         rows.append((label, f"{1000 * worst(key, DRIFT_STARTS_CELLS[:1]):.1f}",

@@ -416,6 +416,14 @@ class Roll:
                                                           self._sphere_mode, self.data.time)
         self._sphere_left(time_s)
 
+    def touches_the_green(self) -> bool:
+        """Whether the ball is on the ground: the rolling sphere's mode while it holds the ball, else
+        any of MuJoCo's contacts of the ball."""
+        if self._sphere_ball is not None:
+            return self._sphere_mode is not rolling_sphere.Mode.FLIGHT
+        d, ball = self.data, self.scene.ball_geom
+        return any(ball in pair for pair in d.contact.geom[: d.ncon].tolist())
+
     def _end_a_finished_skid(self) -> None:
         """After a sample: a skid whose contact point no longer slips gives way to the roll."""
         if self.skidding and not self.slipping():
