@@ -84,8 +84,8 @@ def test_a_slow_ball_drops_on_any_line_inside_the_rim(short_flat_sim):
 
 @pytest.mark.parametrize("cell_m", [0.05, 0.1])
 def test_a_coarse_grid_keeps_the_regulation_cup(cell_m):
-    """The cup does not depend on the heightfield's cell: at 5 and 10 cm (measured 1.755 m/s
-    centred and the widest slow line 53.2 mm at both)."""
+    """The cup does not depend on the heightfield's cell: at 5 and 10 cm (measured 1.765 and 1.745 m/s
+    centred, and the widest slow line 53.2 mm at both)."""
     sim = PuttSimulator(flat_green(), settings=SceneSettings(cell_m=cell_m))
     assert 1.60 <= capture_speed_mps(sim, 0.0) <= 1.85
     assert arrive_at_cup(sim, 0.35, 0.9 * CUP_RADIUS_M).holed
