@@ -128,10 +128,11 @@ def test_bad_commands_are_rejected(short_flat_sim, swing, direction, field):
 
 
 def test_divergence_raises_instead_of_returning_nan():
+    """MuJoCo diverging where it steps the ball (here in the cup zone, 5 cm from the hole)."""
     sim = PuttSimulator(flat_green())
     sim.model.opt.gravity[:] = [0.0, 0.0, -1e9]
-    with pytest.raises(SimulationError, match="diverged"):
-        sim.putt(1.0, 90.0)
+    with pytest.raises(SimulationError, match="diverged|fell through"):
+        sim.release((2.5, 1.95), (0.0, 0.5))
 
 
 @pytest.mark.parametrize("roll_contact, start_m, message", [("hfield", (2.5, 1.5), "fell through"),

@@ -27,6 +27,9 @@ STRIKE_ZONE_RAD = 0.002  # within this swing angle of the ball (the head meets i
 # jump by up to 2 % between commands a thousandth apart (docs/RESULTS.md, "Launch").
 CONTACT_START_OVERLAP_M = 1e-6
 DISABLE_CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+# Until the face is this many strike steps from the ball, the ball is held at rest and nothing's contacts
+# are stepped (PuttSimulator.stroke); then the green's contact carries the ball's weight again.
+HELD_STRIKE_STEPS = 5
 SETTLE_S = 0.1  # the ball set down on the green rests in its contact within this (solref's 5 ms time constant)
 RAISED_ARM_RAD = -1.0  # swing angle that parks the head clear of a released ball
 MIN_SWING_RADPS = 0.1  # slower swings barely reach the ball; the velocity motor's range starts here
@@ -286,37 +289,43 @@ class PuttSimulator:
         sample_s, last_sample_s = SAMPLE_STEPS * s.timestep_s, d.time
         # Far from the ball, step in chunks of a sample, then one step at a time: the head cannot
         # cover the gap left within one chunk or step. Nothing touches there but the resting ball and
-        # the green, so the chunks skip the contacts (the ball's on the heightfield is most of a step's
-        # cost), and the ball is held where it rests, settled into the green (`_settle_the_ball`); the
-        # single steps before the strike step it on the green again, so that the strike meets a ball
-        # pressed on the green by its weight, its contact as settled as if it had never been held.
+        # the green, so until the face is HELD_STRIKE_STEPS strike steps from the ball the steps skip the
+        # contacts (the ball's on the heightfield is most of a step's cost), and the ball is held where it
+        # rests, settled into the green (`_settle_the_ball`); the last steps before the strike step it on
+        # the green again, so that the strike meets a ball pressed on the green by its weight.
         ball_qpos, ball_qvel = d.qpos[s.ball_qpos], d.qvel[s.ball_qvel]
-        for steps in (SAMPLE_STEPS, 1):
-            gap_rad = 2.0 * d.ctrl[s.swing_actuator] * steps * s.timestep_s
-            held = steps > 1
-            if held:
-                m.opt.disableflags |= DISABLE_CONTACT
-            try:
+        m.opt.disableflags |= DISABLE_CONTACT
+        try:
+            for steps in (SAMPLE_STEPS, 1):
+                gap_rad = 2.0 * d.ctrl[s.swing_actuator] * steps * s.timestep_s
                 while d.qpos[s.swing_qpos] + gap_rad < -STRIKE_ZONE_RAD:
                     mujoco.mj_step(m, d, steps)
-                    if held:
-                        ball_qpos[:], ball_qvel[:] = self._settled_ball_qpos, 0.0
+                    ball_qpos[:], ball_qvel[:] = self._settled_ball_qpos, 0.0
                     samples.steps["stroke"] += steps
                     check_health(d)
                     if d.time - last_sample_s >= sample_s - 1e-9:
                         samples.take()
                         last_sample_s = d.time
-            finally:
-                m.opt.disableflags &= ~DISABLE_CONTACT
+        finally:
+            m.opt.disableflags &= ~DISABLE_CONTACT
         s.enter(m, "strike")
         m.opt.disableactuator = 1 << int(m.actuator_group[s.swing_actuator])
         self.roll.set_skidding(True)  # the struck ball slides on the green
         touched = False
         while True:
+            held = False
             if not touched:
-                samples.steps["strike"] += self._step_to_the_contact()
+                to_the_ball_s = self._time_to_the_ball_s()
+                cut = self._step_to_the_contact(to_the_ball_s)
+                samples.steps["strike"] += cut
+                held = not cut and to_the_ball_s > HELD_STRIKE_STEPS * s.strike_timestep_s
+            if held:
+                m.opt.disableflags |= DISABLE_CONTACT
             swing_before_radps = float(d.qvel[s.swing_qvel])
             mujoco.mj_step(m, d)
+            if held:
+                m.opt.disableflags &= ~DISABLE_CONTACT
+                ball_qpos[:], ball_qvel[:] = self._settled_ball_qpos, 0.0
             samples.steps["strike"] += 1
             check_health(d)  # MuJoCo resets the data on a warning, so check every step here
             touching = self.head_touches_ball()
@@ -336,17 +345,21 @@ class PuttSimulator:
         d.ctrl[s.swing_actuator] = 0.0
         return samples
 
-    def _step_to_the_contact(self) -> int:
-        """If the face would meet the ball within the next two strike steps, step once, until it touches
-        (CONTACT_START_OVERLAP_M into the ball), so that the contact starts with the next step; the
-        steps taken (0 or 1). The gap is the geoms' distance; the face closes it at the swing's speed
-        times the pivot's height (the head flies free here: over two steps its speed changes by parts
-        in a million)."""
+    def _time_to_the_ball_s(self) -> float:
+        """How long the face takes to meet the ball (CONTACT_START_OVERLAP_M into it): the geoms' distance,
+        closed at the swing's speed times the pivot's height (the head flies free in the strike zone:
+        its speed changes by parts in a million a step)."""
         m, d, s = self.model, self.data, self.scene
         mujoco.mj_kinematics(m, d)  # the geoms where the last step left them
         gap_m = mujoco.mj_geomDistance(m, d, s.head_geom, s.ball_geom, STRIKE_ZONE_RAD * SWING_PIVOT_HEIGHT_M, None)
         closing_mps = float(d.qvel[s.swing_qvel]) * SWING_PIVOT_HEIGHT_M
-        duration_s = (gap_m + CONTACT_START_OVERLAP_M) / closing_mps if closing_mps > 0 else math.inf
+        return (gap_m + CONTACT_START_OVERLAP_M) / closing_mps if closing_mps > 0 else math.inf
+
+    def _step_to_the_contact(self, duration_s: float) -> int:
+        """If the face would meet the ball (in `duration_s`, `_time_to_the_ball_s`) within the next two
+        strike steps, step once, until it touches, so that the contact starts with the next step; the
+        steps taken (0 or 1)."""
+        m, d, s = self.model, self.data, self.scene
         if 0.0 < duration_s < 2.0 * s.strike_timestep_s:  # within two steps: a full step could end just short
             m.opt.timestep = duration_s
             mujoco.mj_step(m, d)
