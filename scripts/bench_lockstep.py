@@ -12,15 +12,16 @@ time split into playing batches, learning between them, and building the runs (s
 
 * phases: each phase's steps per putt and CPU microseconds per step (this thread's CPU time, which a
   busy machine disturbs less than the wall clock) in the putts of the seeds' first episodes (the stroke,
-  the strike and the cup zone timed around their `mj_step` calls; the skid and the roll on the plane
-  around the C kernel's calls, placement and checks included);
+  the strike and the cup zone timed around their `mj_step` calls; the skid and the roll away from the
+  cup around the C kernel's calls of the rolling sphere, its checks included);
 * GIL: T threads each stepping its own green's model with bare `mj_step(model, data, n)`, and T threads
-  each rolling a ball on its tangent plane in the C kernel (`PuttSimulator.release`), beside the same
-  work in one thread;
+  each rolling a ball as the sphere in the C kernel (`PuttSimulator.release`), beside the same work in
+  one thread;
 * rollout: the stroke (open loop up to the strike zone) of a batch of greens with
   `mujoco.rollout.rollout` (one model per green, T threads) beside stepping each in Python;
-* batch: the greens' balls rolling on their tangent planes, stepped by `mujoco.batch.Batch` (one model
-  per green, T threads) beside `mj_step` per green, and the cost of placing a plane in Python.
+* batch: the greens' balls rolling on MuJoCo's tangent planes (`plane_physics="mujoco"`), stepped by
+  `mujoco.batch.Batch` (one model per green, T threads) beside `mj_step` per green, and the cost of
+  placing a plane in Python.
 
 `--schedule RUNS.csv` reads a finished experiment's rows (their `total_putts`) and prints what
 lockstep does with them, counted in putts, not timed: the batches (the longest run's putts: each
@@ -52,6 +53,7 @@ from putter.lab.experiments import EXPERIMENTS
 from putter.lab.experiments.runs import first_episode_commands, random_green_for, run_one
 from putter.lab.lockstep import SerialBackend, ThreadBackend, run_lockstep
 from putter.world import plane_roll
+from putter.world.scene import SceneSettings
 from putter.world.sim import PuttSimulator
 
 
@@ -105,8 +107,9 @@ def bench_runs(args, experiment) -> None:
 
 class PhaseClock:
     """Seconds and steps per phase of the putts that `simulators` play while installed: `mujoco.mj_step`
-    as the stroke, strike and cup zone call it, and the C kernel's skid and roll on the plane (its calls
-    of mj_step, the plane's placement and the checks)."""
+    as the stroke, strike and cup zone call it, and the C kernel's skid and roll on the plane: with
+    MuJoCo's plane (its calls of mj_step, the plane's placement and the checks), or the rolling sphere's
+    ("sphere", its samples away from the cup; no mj_step, so its steps are not counted)."""
 
     def __init__(self, simulators):
         self.seconds, self.steps = defaultdict(float), defaultdict(int)
@@ -117,7 +120,7 @@ class PhaseClock:
 
     @contextlib.contextmanager
     def installed(self):
-        step, run = mujoco.mj_step, plane_roll.CompiledPlaneRoll.run
+        step, run, sphere = mujoco.mj_step, plane_roll.CompiledPlaneRoll.run, plane_roll.CompiledPlaneRoll.run_sphere
         clock = self
 
         def timed_step(model, data, nstep=1):
@@ -133,11 +136,19 @@ class PhaseClock:
             clock.steps[phase] += samples.steps[phase] - before
             return outcome
 
+        def timed_sphere(kernel, *args, **options):
+            start = time.thread_time()
+            outcome = sphere(kernel, *args, **options)
+            clock.seconds["sphere"] += time.thread_time() - start
+            return outcome
+
         mujoco.mj_step, plane_roll.CompiledPlaneRoll.run = timed_step, timed_run
+        plane_roll.CompiledPlaneRoll.run_sphere = timed_sphere
         try:
             yield self
         finally:
             mujoco.mj_step, plane_roll.CompiledPlaneRoll.run = step, run
+            plane_roll.CompiledPlaneRoll.run_sphere = sphere
 
 
 def probe_phases(args, experiment) -> None:
@@ -156,6 +167,7 @@ def probe_phases(args, experiment) -> None:
         clocks.append(clock)
     putts = sum(len(c) for _, c in played)
     agree = all(clocks[0].steps[phase] == counted[phase] for phase in counted)
+    sphere_ms = statistics.median(c.seconds["sphere"] for c in clocks) / putts * 1e3
     print(f"phases of the {putts} putts of seeds {args.seeds[0]}-{args.seeds[-1]}'s first episodes "
           f"(median of {args.repeats}; the steps timed are the results' step_counts: {agree}):")
     print(f"  {'phase':8s}{'steps/putt':>11s}{'us/step':>9s}{'ms/putt':>9s}")
@@ -163,6 +175,7 @@ def probe_phases(args, experiment) -> None:
         steps = clocks[0].steps[phase]
         seconds = statistics.median(c.seconds[phase] for c in clocks)
         print(f"  {phase:8s}{steps / putts:11.1f}{seconds / max(steps, 1) * 1e6:9.2f}{seconds / putts * 1e3:9.3f}")
+    print(f"  {'sphere':8s}{'-':>11s}{'-':>9s}{sphere_ms:9.3f}  (the rolling sphere's samples, in the C kernel)")
 
 
 def in_threads(work, threads: int) -> float:
@@ -213,14 +226,14 @@ def probe_gil(args) -> None:
         s.reset(1.0, 90.0)
         mujoco.mj_step(s.model, s.data, n)
 
-    def kernel(i, n=4):
-        s = sims[i]  # a ball rolling away from the hole at 1.5 m/s: on the plane (the kernel) until it stops
+    def kernel(i, n=40):
+        s = sims[i]  # a ball rolling away from the hole at 1.5 m/s: the sphere in the kernel until it stops
         away = np.subtract(s.green.start_m, s.green.hole_m)
         for _ in range(n):
             s.release(s.green.start_m, 1.5 * away / np.hypot(*away))
 
     checks = (("sum(range(3e6)), which holds the GIL", lambda: sum(range(3_000_000))),
-              ("bare mj_step(model, data, 3000)", lambda: bare(0)), ("C kernel roll on the plane", lambda: kernel(0)))
+              ("bare mj_step(model, data, 3000)", lambda: bare(0)), ("C kernel roll of the sphere", lambda: kernel(0)))
     for name, call in checks:
         pauses = [longest_pause_ms(call) for _ in range(args.repeats)]
         print(f"GIL, {name}: the call {statistics.median(c for c, _ in pauses):.1f} ms, a Python thread's "
@@ -275,7 +288,8 @@ def probe_rollout(args) -> None:
 def probe_batch(args) -> None:
     """`mujoco.batch.Batch` stepping the seeds' greens' balls rolling on their tangent planes (the plane
     left where it was placed at the start: the step's cost, not the putt's), beside `mj_step` per green."""
-    sims = [PuttSimulator(random_green_for(seed), result_cache_size=0) for seed in args.seeds]
+    sims = [PuttSimulator(random_green_for(seed), result_cache_size=0, settings=SceneSettings(plane_physics="mujoco"))
+            for seed in args.seeds]  # MuJoCo's contact with the plane: what Batch would step
     spec, nstep = mujoco.mjtState.mjSTATE_INTEGRATION, 100
     starts = []
     for s in sims:
