@@ -15,8 +15,7 @@ run table5 --runs 500 --first-seed 500 --episodes 1 --out runs/table5_seeds500
 run table6 --runs 500 --first-seed 500 --episodes 1 --out runs/table6_seeds500
 run one_by_one --runs 50 --episodes 5 --out runs/one_by_one
 run transfer --runs 20 --episodes 5 --max-putts 300 --out runs/transfer
-run table5 --preset tuned --runs 200 --episodes 1 --out runs/tuned
-run table5 --preset tuned --runs 200 --first-seed 200 --episodes 1 --out runs/tuned_heldout
+run table5 --preset tuned --runs 1000 --episodes 1 --out runs/tuned
 run baselines --runs 20 --out runs/baselines  # cma_es and bayes_opt: pip install -e '.[peers]'
 run baselines --runs 50 --methods integrated,golfer --out runs/baselines50
 run baselines --runs 200 --out runs/baselines200
@@ -25,5 +24,9 @@ run oracle --runs 200 --out runs/oracle200
 run table4 --runs 6 --episodes 1 --out runs/table4
 python scripts/oracle_maps.py runs/oracle --seeds 19,0,2 --points 31 --swing-span 0.4 --yaw-span 3 --workers "$workers" \
     --out docs/figures/oracle_windows.png
-# the deep-RL peer (pip install torch==2.13.0 && pip install -e '.[deeprl]'; --budget-multiple 50 for the 50x run)
-python scripts/deep_rl_peer.py --budget-multiple 1 --seed 0 --out runs/sac_x1
+# the deep-RL peer (pip install torch==2.13.0 && pip install -e '.[deeprl]')
+drl() { python scripts/deep_rl_peer.py --putts-per-green 5 --net-arch 64,64 --seed 0 "$@"; }
+drl --budget-multiple 1 --out runs/sac_x1
+drl --budget-multiple 50 --out runs/sac_x50
+drl --algo ppo --learning-rate 0.0003 --n-steps 125 --batch-size 25 --budget-multiple 1 --out runs/ppo_x1
+drl --algo ppo --learning-rate 0.0003 --n-steps 125 --batch-size 25 --budget-multiple 50 --out runs/ppo_x50
