@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every learning experiment behind docs/RESULTS.md (sections 2 and 3: the thesis, and the agent against its peers),
 # with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped
-# when run again; the results go to runs/NAME/. On a 2-core machine they took 37 minutes
-# in all without the baselines on seeds 0-199, which take about ten times the 20-seed run (146 s).
+# when run again; the results go to runs/NAME/. On a 2-core machine the experiments took about 27 minutes
+# in all (the sum of their wall times), the deep-RL peer @DRLMIN@ more.
 # Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
 workers="${1:-2}"
@@ -28,5 +28,5 @@ python scripts/oracle_maps.py runs/oracle --seeds 19,0,2 --points 31 --swing-spa
 drl() { python scripts/deep_rl_peer.py --putts-per-green 5 --net-arch 64,64 --seed 0 "$@"; }
 drl --budget-multiple 1 --out runs/sac_x1
 drl --budget-multiple 50 --out runs/sac_x50
-drl --algo ppo --learning-rate 0.0003 --n-steps 125 --batch-size 25 --budget-multiple 1 --out runs/ppo_x1
-drl --algo ppo --learning-rate 0.0003 --n-steps 125 --batch-size 25 --budget-multiple 50 --out runs/ppo_x50
+drl --algo ppo --learning-rate 0.0003 --n-steps 108 --batch-size 36 --budget-multiple 1 --out runs/ppo_x1
+drl --algo ppo --learning-rate 0.0003 --n-steps 108 --batch-size 36 --budget-multiple 50 --out runs/ppo_x50
