@@ -101,7 +101,8 @@ PHASE_NAMES = {"stroke": "stroke (1 ms)", "strike": "strike", "skid": "skid on t
 class StepRecorder:
     """Keeps every mj_step call of the putts played while it is installed: its phase, the model's
     settings that the putt loop changes between phases (integrator, timestep, impratio, the
-    disabled actuators, the ball's friction, the contact switches), its state and its step count."""
+    disabled actuators and features, the ball's friction, the contact switches), its state and its step
+    count."""
 
     SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 
@@ -112,8 +113,8 @@ class StepRecorder:
     def _settings(self) -> tuple:
         m = self.sim.model
         return (int(m.opt.integrator), float(m.opt.timestep), float(m.opt.impratio), int(m.opt.disableactuator),
-                tuple(m.geom_friction[self.sim.scene.ball_geom].tolist()), tuple(m.geom_contype.tolist()),
-                tuple(m.geom_conaffinity.tolist()))
+                int(m.opt.disableflags), tuple(m.geom_friction[self.sim.scene.ball_geom].tolist()),
+                tuple(m.geom_contype.tolist()), tuple(m.geom_conaffinity.tolist()))
 
     def step(self, model, data, nstep: int = 1) -> None:
         state = np.empty(mujoco.mj_stateSize(model, self.SPEC))
@@ -139,9 +140,9 @@ class StepRecorder:
         current = None
         for phase, settings, state, nstep in self.calls:
             if settings != current:
-                integrator, timestep, impratio, disabled, friction, contype, conaffinity = by_index[settings]
-                m.opt.integrator, m.opt.timestep, m.opt.impratio, m.opt.disableactuator = (
-                    integrator, timestep, impratio, disabled)
+                integrator, timestep, impratio, disabled, flags, friction, contype, conaffinity = by_index[settings]
+                m.opt.integrator, m.opt.timestep, m.opt.impratio, m.opt.disableactuator, m.opt.disableflags = (
+                    integrator, timestep, impratio, disabled, flags)
                 m.geom_friction[ball], m.geom_contype[:], m.geom_conaffinity[:] = friction, contype, conaffinity
                 current = settings
             mujoco.mj_setState(m, d, state, self.SPEC)
@@ -176,7 +177,7 @@ def phase_breakdown(label: str, sim: PuttSimulator, putts, repeats: int) -> None
         print(f"| the rolling sphere's samples (skid, roll and flight away from the cup, in C) | | | "
               f"{sphere_s / n * 1e3:.2f} | {sphere_s / loop_s:.1%} |")
     loop_only = loop_s - bare_s - sphere_s
-    print(f"| the loop beyond mj_step (plane placing, samples, stop checks, Python) | | | {loop_only / n * 1e3:.2f} "
+    print(f"| the loop beyond mj_step and the sphere (samples, stop checks, holding the ball, Python) | | | {loop_only / n * 1e3:.2f} "
           f"| {loop_only / loop_s:.1%} |")
     print(f"putt loop / bare mj_step of the same steps: {loop_s / bare_s:.3f}"
           + (f"; putt loop / (bare mj_step + the sphere): {loop_s / (bare_s + sphere_s):.3f}" if sphere_s else ""))
