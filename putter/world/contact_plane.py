@@ -3,10 +3,12 @@
 The heightfield is a mesh of flat triangles, and a ball rolling over it is pushed sideways at the
 triangle edges (docs/RESULTS.md, "Straight rolls"); it also costs up to 100 triangle prisms per
 collision. The green it samples is smooth. With `SceneSettings(roll_contact="tangent_plane")`
-the roll away from the cup touches a mocap plane instead, which `TangentPlane.place` moves before
-every step to the height and slope of the green's smooth surface under the ball: the bilinear
-interpolation of the heights the heightfield holds before it is sunk under the cup, and of their
-central-difference gradients. Near the cup the heightfield and the cup take over again (putter.world.roll).
+the roll away from the cup is on the green's smooth surface under the ball (`TangentPlane.surface`):
+the bilinear interpolation of the heights the heightfield holds before it is sunk under the cup, and
+of their central-difference gradients. The rolling sphere (putter/world/rolling_sphere.py, the default
+plane physics) rolls on that plane; with plane_physics "mujoco" the ball touches a mocap plane, which
+`TangentPlane.place` moves there before every step. Near the cup the heightfield and the cup take
+over again (putter.world.roll).
 """
 
 from __future__ import annotations
