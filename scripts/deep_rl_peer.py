@@ -54,6 +54,10 @@ def parse_args(argv=None):
         if field.name == "net_arch":
             parser.add_argument(flag, type=lambda text: tuple(int(n) for n in text.split(",")),
                                 default=field.default, help="hidden layer widths, e.g. 256,256")
+        elif field.name == "n_steps":
+            parser.add_argument(flag, type=int, default=None,
+                                help="PPO's putts per rollout; they must divide the training putts (default: with "
+                                     f"--budget-multiple the fuzzy agent's budget, which does; else {field.default})")
         else:
             parser.add_argument(flag, type=type(field.default), default=field.default)
     return parser, parser.parse_args(argv)
@@ -69,6 +73,8 @@ def main(argv=None) -> None:
     parser, args = parse_args(argv)
     generalize_putts = generalize_train_putts() if args.budget_multiple is not None else None
     train_putts = args.train_putts if args.train_putts is not None else args.budget_multiple * generalize_putts
+    if args.n_steps is None:
+        args.n_steps = generalize_putts if generalize_putts is not None else DeepRLConfig.n_steps
     settings = {field.name: getattr(args, field.name) for field in dataclasses.fields(DeepRLConfig)
                 if field.name not in ("train_putts",)}
     try:
