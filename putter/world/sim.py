@@ -313,19 +313,25 @@ class PuttSimulator:
         self.roll.set_skidding(True)  # the struck ball slides on the green
         touched = False
         while True:
-            held = False
             if not touched:
                 to_the_ball_s = self._time_to_the_ball_s()
                 cut = self._step_to_the_contact(to_the_ball_s)
                 samples.steps["strike"] += cut
-                held = not cut and to_the_ball_s > HELD_STRIKE_STEPS * s.strike_timestep_s
-            if held:
-                m.opt.disableflags |= DISABLE_CONTACT
+                if not cut and to_the_ball_s > HELD_STRIKE_STEPS * s.strike_timestep_s:
+                    # the steps that all find the face that far yet, in one call, the ball held
+                    held = self._held_strike_steps(to_the_ball_s, last_sample_s + sample_s - 1e-9)
+                    m.opt.disableflags |= DISABLE_CONTACT
+                    mujoco.mj_step(m, d, held)
+                    m.opt.disableflags &= ~DISABLE_CONTACT
+                    ball_qpos[:], ball_qvel[:] = self._settled_ball_qpos, 0.0
+                    samples.steps["strike"] += held
+                    check_health(d)
+                    if d.time - last_sample_s >= sample_s - 1e-9:
+                        samples.take()
+                        last_sample_s = d.time
+                    continue
             swing_before_radps = float(d.qvel[s.swing_qvel])
             mujoco.mj_step(m, d)
-            if held:
-                m.opt.disableflags &= ~DISABLE_CONTACT
-                ball_qpos[:], ball_qvel[:] = self._settled_ball_qpos, 0.0
             samples.steps["strike"] += 1
             check_health(d)  # MuJoCo resets the data on a warning, so check every step here
             touching = self.head_touches_ball()
@@ -354,6 +360,20 @@ class PuttSimulator:
         gap_m = mujoco.mj_geomDistance(m, d, s.head_geom, s.ball_geom, STRIKE_ZONE_RAD * SWING_PIVOT_HEIGHT_M, None)
         closing_mps = float(d.qvel[s.swing_qvel]) * SWING_PIVOT_HEIGHT_M
         return (gap_m + CONTACT_START_OVERLAP_M) / closing_mps if closing_mps > 0 else math.inf
+
+    def _held_strike_steps(self, to_the_ball_s: float, next_sample_s: float) -> int:
+        """How many strike steps from now all find the face more than HELD_STRIKE_STEPS steps from the ball
+        (it closes at an all but constant speed: a step to spare), none but the last reaching the next
+        trajectory sample's time (MuJoCo adds the timestep to the time each step, as here); at least 1.
+        Stepped in one call they are the steps the loop would take one at a time, bit for bit."""
+        dt = self.scene.strike_timestep_s
+        steps = max(int(to_the_ball_s / dt) - HELD_STRIKE_STEPS - 1, 1)
+        time_s = self.data.time
+        for k in range(1, steps + 1):
+            time_s += dt
+            if time_s >= next_sample_s:
+                return k
+        return steps
 
     def _step_to_the_contact(self, duration_s: float) -> int:
         """If the face would meet the ball (in `duration_s`, `_time_to_the_ball_s`) within the next two
