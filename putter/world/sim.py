@@ -293,21 +293,10 @@ class PuttSimulator:
         # contacts (the ball's on the heightfield is most of a step's cost), and the ball is held where it
         # rests, settled into the green (`_settle_the_ball`); the last steps before the strike step it on
         # the green again, so that the strike meets a ball pressed on the green by its weight.
-        ball_qpos, ball_qvel = d.qpos[s.ball_qpos], d.qvel[s.ball_qvel]
-        m.opt.disableflags |= DISABLE_CONTACT
-        try:
-            for steps in (SAMPLE_STEPS, 1):
-                gap_rad = 2.0 * d.ctrl[s.swing_actuator] * steps * s.timestep_s
-                while d.qpos[s.swing_qpos] + gap_rad < -STRIKE_ZONE_RAD:
-                    mujoco.mj_step(m, d, steps)
-                    ball_qpos[:], ball_qvel[:] = self._settled_ball_qpos, 0.0
-                    samples.steps["stroke"] += steps
-                    check_health(d)
-                    if d.time - last_sample_s >= sample_s - 1e-9:
-                        samples.take()
-                        last_sample_s = d.time
-        finally:
-            m.opt.disableflags &= ~DISABLE_CONTACT
+        for steps in (SAMPLE_STEPS, 1):
+            gap_rad = 2.0 * d.ctrl[s.swing_actuator] * steps * s.timestep_s
+            while d.qpos[s.swing_qpos] + gap_rad < -STRIKE_ZONE_RAD:
+                last_sample_s = self._step_held(steps, "stroke", samples, last_sample_s)
         s.enter(m, "strike")
         m.opt.disableactuator = 1 << int(m.actuator_group[s.swing_actuator])
         self.roll.set_skidding(True)  # the struck ball slides on the green
@@ -318,17 +307,9 @@ class PuttSimulator:
                 cut = self._step_to_the_contact(to_the_ball_s)
                 samples.steps["strike"] += cut
                 if not cut and to_the_ball_s > HELD_STRIKE_STEPS * s.strike_timestep_s:
-                    # the steps that all find the face that far yet, in one call, the ball held
+                    # the steps that all find the face that far yet, in one call
                     held = self._held_strike_steps(to_the_ball_s, last_sample_s + sample_s - 1e-9)
-                    m.opt.disableflags |= DISABLE_CONTACT
-                    mujoco.mj_step(m, d, held)
-                    m.opt.disableflags &= ~DISABLE_CONTACT
-                    ball_qpos[:], ball_qvel[:] = self._settled_ball_qpos, 0.0
-                    samples.steps["strike"] += held
-                    check_health(d)
-                    if d.time - last_sample_s >= sample_s - 1e-9:
-                        samples.take()
-                        last_sample_s = d.time
+                    last_sample_s = self._step_held(held, "strike", samples, last_sample_s)
                     continue
             swing_before_radps = float(d.qvel[s.swing_qvel])
             mujoco.mj_step(m, d)
@@ -360,6 +341,24 @@ class PuttSimulator:
         gap_m = mujoco.mj_geomDistance(m, d, s.head_geom, s.ball_geom, STRIKE_ZONE_RAD * SWING_PIVOT_HEIGHT_M, None)
         closing_mps = float(d.qvel[s.swing_qvel]) * SWING_PIVOT_HEIGHT_M
         return (gap_m + CONTACT_START_OVERLAP_M) / closing_mps if closing_mps > 0 else math.inf
+
+    def _step_held(self, steps: int, phase: str, samples: Samples, last_sample_s: float) -> float:
+        """`steps` steps in one call, skipping every contact, then the ball held where it settled; counted
+        for `phase`, MuJoCo's health checked, and the trajectory sample taken if one falls due. Returns
+        the time of the last sample taken."""
+        m, d, s = self.model, self.data, self.scene
+        m.opt.disableflags |= DISABLE_CONTACT
+        try:
+            mujoco.mj_step(m, d, steps)
+        finally:
+            m.opt.disableflags &= ~DISABLE_CONTACT
+        d.qpos[s.ball_qpos], d.qvel[s.ball_qvel] = self._settled_ball_qpos, 0.0
+        samples.steps[phase] += steps
+        check_health(d)
+        if d.time - last_sample_s >= SAMPLE_STEPS * s.timestep_s - 1e-9:
+            samples.take()
+            return d.time
+        return last_sample_s
 
     def _held_strike_steps(self, to_the_ball_s: float, next_sample_s: float) -> int:
         """How many strike steps from now all find the face more than HELD_STRIKE_STEPS steps from the ball
