@@ -187,3 +187,35 @@ def test_the_ball_rests_still_while_the_head_swings_down():
     assert np.ptp(before_strike, axis=0).max() < 1e-6
     settled_depth_m = sim.scene.ball_rest_height(before_strike[0][:2]) - before_strike[0][2]
     assert 0.0 < settled_depth_m < 2e-5  # the soft contact carries the ball's weight a few micrometres in
+
+
+def test_the_held_approach_in_one_call_steps_as_one_at_a_time(monkeypatch):
+    """The strike's held approach is stepped in as few calls as the trajectory samples allow; stepped
+    one strike step a call instead, every putt comes out the same, bit for bit."""
+    green = flat_green()
+    results = []
+    for one_at_a_time in (False, True):
+        sim = PuttSimulator(green, result_cache_size=0)
+        if one_at_a_time:
+            monkeypatch.setattr(sim, "_held_strike_steps", lambda to_the_ball_s, next_sample_s: 1)
+        results.append([sim.putt(swing, 91.0) for swing in (0.4, 1.1, 2.3, 4.0)])
+    for batched, single in zip(*results):
+        for field in ("final_position_m", "ball_positions_m", "times_s", "arm_quats_wxyz"):
+            assert getattr(batched, field).tobytes() == getattr(single, field).tobytes(), field
+        assert batched.step_counts == single.step_counts and batched.launch_speed_mps == single.launch_speed_mps
+
+
+def test_a_release_rolls_along_the_slope():
+    """A ball set down rolling down a slope moves along it and stays on it: its centre keeps the ball's
+    radius from the green at every sample (set down level, it would leave the slope and fly)."""
+    from putter.world.probes import sloped_green
+    from putter.world.rules import BALL_RADIUS_M
+
+    sim = PuttSimulator(sloped_green(0.03))
+    result = sim.release((1.5, 2.0), (0.0, -1.0))  # downhill, onto the flat below the slope
+    rolled = result.ball_positions_m[1:]  # the first row is where it was set down, its centre r above the green
+    on_slope = rolled[rolled[:, 1] > 0.2]
+    assert len(on_slope) > 20
+    heights = sim.green.height_at(on_slope[:, :2])
+    nz = 1.0 / np.sqrt(1.0 + 0.03**2)
+    assert np.abs(on_slope[:, 2] - heights - BALL_RADIUS_M / nz).max() < 1e-9
