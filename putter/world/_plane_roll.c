@@ -303,7 +303,7 @@ static void substep(const Params *p, const Sphere *sp, double *b, int64_t *mode,
 }
 
 /* roll_plane's loop for the sphere: while the ball cannot reach the cup zone within the next sample,
-   `substeps` substeps, the sample's row, then the stop checks, until a stop or sample_limit rows.
+   `substeps` substeps, the sample's row, then the stop checks, until a stop.
    `ball` and `mode` carry the sphere across calls; the time is the samples' (there are no MuJoCo steps). */
 int roll_sphere(const Params *p, const Sphere *sp, State *s, double *b, int64_t *mode, int64_t *n, int64_t *still,
                 double *time) {
@@ -331,7 +331,6 @@ int roll_sphere(const Params *p, const Sphere *sp, State *s, double *b, int64_t 
         *still = sqrt(vx * vx + vy * vy + vz * vz) < p->rest_speed_mps ? *still + 1 : 0;
         if (*still >= p->rest_samples) return AT_REST;
         if (*time >= p->time_limit_s) return TIMEOUT;
-        if (*n >= p->sample_limit) return SAMPLED;
     }
 }
 

@@ -190,14 +190,13 @@ class CompiledPlaneRoll:
 
     def run_sphere(self, samples, sphere: SphereParams, ball: list, mode: int, *, still: int, time_s: float,
                    rest_speed_mps: float, time_limit_s: float, rest_samples: int,
-                   sample_limit: int) -> tuple[Stop, int, int, float]:
+                   ) -> tuple[Stop, int, int, float]:
         """putter.world.rolling_sphere.roll_sphere in C: the sphere `ball` (13 floats, updated in place)
-        in `mode` from `time_s`, into `samples`, until a stop or `sample_limit` rows. Returns why it
+        in `mode` from `time_s`, into `samples`, until a stop. Returns why it
         stopped, the mode, the samples at rest so far and the time."""
         p, st = self._params, self._state
         self._read_settings(samples, rest_speed_mps=rest_speed_mps, time_limit_s=time_limit_s,
                             rest_samples=rest_samples)
-        p.sample_limit = sample_limit
         state = np.array(ball, float)
         mode_value = _I64(mode)
         self._still.value, self._time.value = still, time_s

@@ -202,8 +202,8 @@ class Roll:
                 timestep_s=scene.sphere_timestep_s, roll_timestep_s=scene.sphere_roll_timestep_s,
                 substeps=self._steps_per_sample(scene.sphere_timestep_s, "sphere_timestep_s"),
                 roll_substeps=self._steps_per_sample(scene.sphere_roll_timestep_s, "sphere_roll_timestep_s"))
-        self._others_qvel = np.ones(scene.model.nv, bool)  # the dofs but the ball's: the arm, held during the sphere
-        self._others_qvel[scene.ball_qvel] = False
+            self._others_qvel = np.ones(scene.model.nv, bool)  # the dofs but the ball's: the arm, held meanwhile
+            self._others_qvel[scene.ball_qvel] = False
 
     def _steps_per_sample(self, timestep_s: float, field: str) -> int:
         """How many steps of `timestep_s` make one trajectory sample; a ValueError naming the setting
@@ -400,7 +400,7 @@ class Roll:
         """The sphere's samples from the data's state while the ball stays clear of the cup zone, in C
         when the kernel was built; why they stopped, and the samples at rest so far."""
         ball = self._sphere_state()
-        args = dict(still=still, time_s=self.data.time, sample_limit=np.iinfo(np.int64).max, **stop)
+        args = dict(still=still, time_s=self.data.time, **stop)
         if self._kernel is not None:
             reason, mode, still, time_s = self._kernel.run_sphere(samples, self._sphere, ball, self._sphere_mode, **args)
         else:

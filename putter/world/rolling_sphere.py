@@ -185,9 +185,9 @@ def sample(surface, sp: SphereParams, b: list, mode: Mode, time_s: float) -> tup
 
 
 def roll_sphere(roll, sp: SphereParams, samples, b: list, mode: Mode, *, still: int, rest_speed_mps: float,
-                time_limit_s: float, rest_samples: int, sample_limit: int, time_s: float):
+                time_limit_s: float, rest_samples: int, time_s: float):
     """The C kernel's roll_sphere in Python: sample after sample while the ball cannot reach the cup zone
-    within the next one, into `samples` (putter.world.roll.Samples), until a stop or `sample_limit` rows.
+    within the next one, into `samples` (putter.world.roll.Samples), until a stop.
     Returns (why it stopped, the mode, the samples at rest so far, the time)."""
     s, surface, hole = roll.scene, roll.scene.plane.surface, roll.hole_m
     _, arm_pos, arm_quat = samples.sources
@@ -214,8 +214,6 @@ def roll_sphere(roll, sp: SphereParams, samples, b: list, mode: Mode, *, still: 
             return Stop.AT_REST, mode, still, time_s
         if time_s >= time_limit_s:
             return Stop.TIMEOUT, mode, still, time_s
-        if samples.count >= sample_limit:
-            return Stop.SAMPLED, mode, still, time_s
 
 
 def enter(sp: SphereParams, surface, qpos: np.ndarray, qvel: np.ndarray, skidding: bool) -> tuple[list, Mode]:

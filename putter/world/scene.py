@@ -238,7 +238,7 @@ class Scene:
     cup_zone_radius_m: float | None = None
     skid_timestep_s: float | None = None
     roll_timestep_s: float | None = None  # the "roll" phase's: cup_timestep_s with the plane, else timestep_s
-    plane_physics: str = "mujoco"  # SceneSettings'
+    plane_physics: str = "mujoco"  # SceneSettings', with a tangent plane (a heightfield roll has no plane)
     sphere_timestep_s: float | None = None
     sphere_roll_timestep_s: float | None = None
 

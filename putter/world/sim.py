@@ -308,7 +308,7 @@ class PuttSimulator:
                 samples.steps["strike"] += cut
                 if not cut and to_the_ball_s > HELD_STRIKE_STEPS * s.strike_timestep_s:
                     # the steps that all find the face that far yet, in one call
-                    held = self._held_strike_steps(to_the_ball_s, last_sample_s + sample_s - 1e-9)
+                    held = self._held_strike_steps(to_the_ball_s, last_sample_s)
                     last_sample_s = self._step_held(held, "strike", samples, last_sample_s)
                     continue
             swing_before_radps = float(d.qvel[s.swing_qvel])
@@ -360,17 +360,18 @@ class PuttSimulator:
             return d.time
         return last_sample_s
 
-    def _held_strike_steps(self, to_the_ball_s: float, next_sample_s: float) -> int:
+    def _held_strike_steps(self, to_the_ball_s: float, last_sample_s: float) -> int:
         """How many strike steps from now all find the face more than HELD_STRIKE_STEPS steps from the ball
-        (it closes at an all but constant speed: a step to spare), none but the last reaching the next
-        trajectory sample's time (MuJoCo adds the timestep to the time each step, as here); at least 1.
-        Stepped in one call they are the steps the loop would take one at a time, bit for bit."""
-        dt = self.scene.strike_timestep_s
+        (it closes at an all but constant speed: a step to spare), none but the last bringing the next
+        trajectory sample due (`_step_held`'s test, on the time MuJoCo adds up a step at a time, as here);
+        at least 1. Stepped in one call they are the steps the loop would take one at a time, bit for bit."""
+        s = self.scene
+        dt, sample_s = s.strike_timestep_s, SAMPLE_STEPS * s.timestep_s
         steps = max(int(to_the_ball_s / dt) - HELD_STRIKE_STEPS - 1, 1)
         time_s = self.data.time
         for k in range(1, steps + 1):
             time_s += dt
-            if time_s >= next_sample_s:
+            if time_s - last_sample_s >= sample_s - 1e-9:
                 return k
         return steps
 
