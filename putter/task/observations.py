@@ -45,17 +45,20 @@ def observe(green, *, corridor_half_width_m: float = CORRIDOR_HALF_WIDTH_M) -> n
     direction = line / length_m
     left_normal = np.array([-direction[1], direction[0]])
 
+    rows, cols = _corridor_box(green, start, hole, corridor_half_width_m)
     n_rows, n_cols = green.heights_m.shape
-    y, x = np.meshgrid(np.linspace(0, green.size_m[1], n_rows), np.linspace(0, green.size_m[0], n_cols),
-                       indexing="ij")
-    offsets = np.stack([x - start[0], y - start[1]], axis=-1)
-    along = (offsets * direction).sum(axis=-1)  # elementwise, not BLAS: the same bits on every CPU
-    right_m = -(offsets * left_normal).sum(axis=-1)
+    # each cell's offset from the start, along the line and to its right: products and sums of two
+    # elementwise, not BLAS, so the same bits on every CPU
+    x = (np.linspace(0, green.size_m[0], n_cols)[cols] - start[0])[None, :]
+    y = (np.linspace(0, green.size_m[1], n_rows)[rows] - start[1])[:, None]
+    along = x * direction[0] + y * direction[1]
+    right_m = -(x * left_normal[0] + y * left_normal[1])
     corridor = (along >= 0) & (along <= length_m) & (np.abs(right_m) <= corridor_half_width_m)
+    heights_m = green.heights_m[rows, cols]
 
     h_start, h_hole = float(green.height_at(start)), float(green.height_at(hole))
     baseline = h_start + (h_hole - h_start) * along[corridor] / length_m
-    rise_m = np.clip(green.heights_m[corridor] - baseline, 0.0, None)
+    rise_m = np.clip(heights_m[corridor] - baseline, 0.0, None)
     peak = int(np.argmax(rise_m)) if rise_m.size else None
     peak_m = float(rise_m[peak]) if peak is not None else 0.0
     location = float(right_m[corridor][peak]) / corridor_half_width_m if peak_m > FLAT_RISE_M else 0.0
@@ -67,3 +70,19 @@ def observe(green, *, corridor_half_width_m: float = CORRIDOR_HALF_WIDTH_M) -> n
         float(np.clip(bearing_deg(line), 0.0, 180.0)),
         float(np.clip(location, -1.0, 1.0)),
     ])
+
+
+def _corridor_box(green, start, hole, half_width_m: float, margin_cells: int = 2) -> tuple[slice, slice]:
+    """(rows, cols) of the heightfield's block that holds the corridor: the box around the start and the
+    hole widened by the half-width and `margin_cells` cells, so that no rounding of the corridor's test
+    can reach a cell outside it. The cells in it keep their order, so the corridor's peak is the one the
+    whole grid would give."""
+    n_rows, n_cols = green.heights_m.shape
+    bounds = []
+    for axis, cells in ((1, n_rows), (0, n_cols)):
+        cell_m = green.size_m[axis] / (cells - 1)
+        low = min(start[axis], hole[axis]) - half_width_m
+        high = max(start[axis], hole[axis]) + half_width_m
+        bounds.append(slice(max(int(math.floor(low / cell_m)) - margin_cells, 0),
+                            min(int(math.ceil(high / cell_m)) + margin_cells + 1, cells)))
+    return tuple(bounds)
