@@ -2,13 +2,22 @@
 
 Premises: a, b, c of every bell MF, stored flat, input by input. Consequents: theta[i] =
 [p_i, r_i] so that f_i = p_i . x + r_i (Eq. 2.12).
+
+The thesis's presets refine each decision with a one-input model of 3 or 5 bells, learned online a
+putt at a time. For arrays that small numpy's cost per call is most of the time, so `predict` and
+`partial_fit` ("hybrid") take one sample of a one-input model in Python floats (`_OnePass`,
+`_partial_fit_one`): the batch path's operations in the same order, its sums numpy's
+(controllers.numpy_sum). The two give the same bits wherever numpy's power and log are the C
+library's, as on CPUs without AVX-512 (tests/test_anfis.py compares them).
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from controllers import persistence
+from controllers.numpy_sum import numpy_sum
 from controllers.validation import finite_array, finite_scalar, in_interval, one_of, positive_int
 
 MODES = ("hybrid", "gd", "lse_then_gd", "lse")
@@ -105,6 +114,8 @@ class ANFIS:
     def predict(self, X):
         """Output y (Eq. 2.13) for X of shape (..., n_inputs); returns shape (...)."""
         X = finite_array("X", X, last_dim=self.n_inputs)
+        if X.shape == (1,):
+            return np.float64(self._one_pass(X.item()).y)
         return self._forward(X.reshape(-1, self.n_inputs)).y.reshape(X.shape[:-1])[()]
 
     def rmse(self, X, y):
@@ -136,6 +147,8 @@ class ANFIS:
         step of rate learning_rate on the premises with the updated consequents (Eq. 3.4, 3.5).
         """
         x, y_desired = self._sample(x, y_desired)
+        if self.mode == "hybrid" and self.n_inputs == 1:
+            return self._partial_fit_one(x.item(), y_desired)
         forward = self._forward(x[None])
         y_before = float(forward.y[0])
         if self.mode == "lse":
@@ -232,6 +245,31 @@ class ANFIS:
         y = (regressors * self.theta.ravel()).sum(axis=1)
         return _Pass(offset, abs_u, power, mu, others, total, x_aug, regressors, y)
 
+    def _one_pass(self, x: float) -> "_OnePass":
+        return _OnePass(x, self.a.tolist(), self.b.tolist(), self.c.tolist(), self.theta.ravel().tolist())
+
+    def _partial_fit_one(self, x: float, y_desired: float) -> float:
+        """partial_fit in "hybrid" mode of one sample of a one-input model: `_rls_step`, then
+        `_premise_jacobians` in Python floats, operation for operation, and `_apply_step`."""
+        a, b = self.a.tolist(), self.b.tolist()
+        one = self._one_pass(x)
+        self.theta += self._rls_step(np.array(one.regressors), y_desired - one.y).reshape(self.theta.shape)
+        theta = self.theta.ravel().tolist()
+        y_after = one.output(theta)
+        gain = 2.0 * self.learning_rate * (y_desired - y_after)
+        d_a, d_b, d_c = [], [], []
+        for k, (ak, bk) in enumerate(zip(a, b)):
+            consequent = numpy_sum([x * theta[2 * k], 1.0 * theta[2 * k + 1]])
+            dy_dmu = 0.0 + ((consequent - y_after) / one.total) * 1.0  # one input: a rule's degree is its bell's
+            spread = dy_dmu * one.power[k] * (one.mu[k] * one.mu[k])
+            log_u = math.log(one.abs_u[k] if one.abs_u[k] > 0 else 1.0)
+            two_b, offset = 2.0 * bk, one.offset[k]
+            d_a.append(gain * (spread * (two_b / ak)))
+            d_b.append(gain * (-2.0 * spread * log_u))
+            d_c.append(gain * (two_b * spread / (offset if offset != 0 else 1.0)))
+        self._apply_step(np.array(d_a), np.array(d_b), np.array(d_c))
+        return one.y
+
     def _premise_jacobians(self, forward):
         """dy/da, dy/db, dy/dc per sample, each (B, n_mf_total) (Eq. 3.4, 3.5; 0 at x = c)."""
         f = (forward.x_aug[:, None, :] * self.theta).sum(axis=-1)
@@ -294,6 +332,35 @@ class ANFIS:
     @classmethod
     def load(cls, path):
         return cls.from_state_dict(persistence.load_state(path, kind=cls.KIND))
+
+
+class _OnePass:
+    """`ANFIS._forward` (Eq. 2.12-2.14, 3.2) of one sample x of a one-input model, in Python floats: bells
+    a, b, c, and the consequents theta flat (p_0, r_0, p_1, r_1, ...)."""
+
+    __slots__ = ("offset", "abs_u", "power", "mu", "total", "regressors", "y")
+
+    def __init__(self, x: float, a: list, b: list, c: list, theta: list):
+        self.offset = [x - ck for ck in c]
+        self.abs_u = [abs(offset / ak) for offset, ak in zip(self.offset, a)]
+        self.power = [_capped_power(u, 2.0 * bk) for u, bk in zip(self.abs_u, b)]
+        self.mu = [1.0 / (1.0 + power) for power in self.power]
+        self.total = max(numpy_sum(self.mu), _TINY)
+        self.regressors = []
+        for w in self.mu:  # one input: a rule's degree is its bell's
+            self.regressors += [w / self.total * x, w / self.total * 1.0]
+        self.y = self.output(theta)
+
+    def output(self, theta: list) -> float:
+        return numpy_sum([r * t for r, t in zip(self.regressors, theta)])
+
+
+def _capped_power(base: float, exponent: float) -> float:
+    """min(base ** exponent, _HUGE): an overflow is capped, as numpy's inf is in `_forward`."""
+    try:
+        return min(base ** exponent, _HUGE)
+    except OverflowError:
+        return _HUGE
 
 
 def _weighted_rows(weights, rows):

@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 
@@ -201,3 +203,53 @@ def test_bad_arguments_are_named():
         model.fit(np.zeros((3, 2)), np.zeros(4), epochs=1)
     with pytest.raises(ValueError, match="rls_update"):
         ANFIS(1, 3, [0.0, 1.0], mode="lse").rls_update([0.5], 1.0)
+
+
+def numpy_is_libm(u, exponents):
+    """Whether numpy's log and power of these give the C library's (math's) bits."""
+    for value, exponent in zip(u.tolist(), exponents.tolist()):
+        try:
+            power = value ** exponent
+        except OverflowError:
+            power = np.inf
+        with np.errstate(over="ignore"):
+            if np.power(value, exponent) != power or (value > 0 and np.log(value) != math.log(value)):
+                return False
+    return True
+
+
+def batch_hybrid_step(model, x, y_desired):
+    """partial_fit's "hybrid" step through the batch path (`_forward` and its kin) on one sample."""
+    forward = model._forward(np.array([[x]]))
+    y_before = float(forward.y[0])
+    model.theta += model._rls_step(forward.regressors[0], y_desired - y_before).reshape(model.theta.shape)
+    forward.y = (forward.regressors * model.theta.ravel()).sum(axis=1)
+    gain = 2.0 * model.learning_rate * (y_desired - forward.y[0])
+    d_a, d_b, d_c = model._premise_jacobians(forward)
+    model._apply_step(gain * d_a[0], gain * d_b[0], gain * d_c[0])
+    return y_before
+
+
+@pytest.mark.parametrize("n_mfs", [1, 3, 5, 8])
+def test_one_sample_path_is_the_batch_path(n_mfs):
+    """predict and partial_fit of one sample of a one-input model run in Python floats (_OnePass): the same
+    numbers as the batch path, bit for bit where numpy's power and log are the C library's (no AVX-512
+    kernels), and within rounding otherwise. The samples include x at a bell's centre and far outside."""
+    rng = np.random.default_rng(n_mfs)
+    fast, batch = (ANFIS(1, n_mfs, [0.0, 1.0], learning_rate=0.2, forgetting=0.98, s0=1e3) for _ in range(2))
+    for model in (fast, batch):
+        model.init_linear(0.8, 0.1)
+    libm = True
+    for step in range(300):
+        x = float(rng.choice([rng.uniform(-0.5, 1.5), 0.0, 0.5, 1.0, 40.0]))
+        y = float(rng.normal())
+        libm &= numpy_is_libm(np.abs((x - batch.c) / batch.a), 2.0 * batch.b)
+        predicted = (fast.predict([x]), batch.predict([[x]])[0])
+        before = (fast.partial_fit([x], y), batch_hybrid_step(batch, x, y))
+        for name, pair in (("predict", predicted), ("partial_fit", before), *((k, (getattr(fast, k), getattr(batch, k)))
+                                                                             for k in ("a", "b", "c", "theta", "S"))):
+            if libm:
+                assert np.asarray(pair[0]).tobytes() == np.asarray(pair[1]).tobytes(), (name, step)
+            else:
+                np.testing.assert_allclose(pair[0], pair[1], rtol=1e-9, atol=1e-12, err_msg=name)
+    assert isinstance(predicted[0], np.float64)
