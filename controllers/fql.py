@@ -4,6 +4,7 @@ import numpy as np
 
 from controllers import persistence
 from controllers.fuzzy import RuleBase
+from controllers.numpy_sum import numpy_sum
 from controllers.validation import finite_array, finite_scalar, in_interval
 
 
@@ -34,42 +35,61 @@ class FuzzyQLearner:
         self.q = np.zeros_like(actions)
         self.traces = np.zeros_like(actions)
         self._pending = None  # (firing rules, their local indices, their alpha_norm, global Q) of the last act()
+        self._firing_of = None  # _firing's last (alpha_norm, rules, weights)
 
     @property
     def n_actions(self):
         return self.actions.shape[1]
 
     def choose_local(self, rng, rules, *, explore=True):
-        """EEP for each rule in `rules`: a random j with probability epsilon, else argmax_j q_ij, random ties."""
-        q = self.q[rules]
-        draws = rng.random((rules.size, self.n_actions + 2))  # [explore?, random j, tie-break noise per j]
-        local = np.argmax(np.where(q == q.max(axis=1, keepdims=True), draws[:, 2:], -1.0), axis=1)
-        if not explore:
-            return local
-        return np.where(draws[:, 0] < self.epsilon, (draws[:, 1] * self.n_actions).astype(local.dtype), local)
+        """EEP for each rule in `rules`: a random j with probability epsilon, else argmax_j q_ij, random ties.
+
+        In Python floats: a rule base fires a few rules at a time, and numpy's cost per call would be most
+        of the time."""
+        n_actions, epsilon = self.n_actions, self.epsilon
+        draws = rng.random((rules.size, n_actions + 2)).tolist()  # [explore?, random j, tie-break noise per j]
+        local = []
+        for q_row, draw in zip(self.q[rules].tolist(), draws):
+            if explore and draw[0] < epsilon:
+                local.append(int(draw[1] * n_actions))
+                continue
+            best = max(q_row)
+            ties = [j for j, q in enumerate(q_row) if q == best]
+            # the tie with the largest noise, the first of equals (np.argmax)
+            local.append(ties[0] if len(ties) == 1 else max(ties, key=lambda j: draw[2 + j]))
+        return np.array(local, dtype=np.intp)
 
     def act(self, state, rng, *, explore=True):
         """Global action a(s) and Q(s, a) (Eq. 2.9); remembered for update().
 
         Only firing rules (alpha > 0) choose; info holds "rules" (their indices), "local" (the
-        singleton index each chose), "alpha_norm" (all rules) and "q" (the global Q).
+        singleton index each chose), "alpha_norm" (all rules) and "q" (the global Q). The weighted
+        sums are numpy's (controllers.numpy_sum) on Python floats.
         """
-        _, alpha_norm = self.rule_base.truth(state)
-        if alpha_norm.ndim != 1:
-            raise ValueError(f"state must have shape ({self.rule_base.n_inputs},), one state, got {np.shape(state)}")
-        rules = np.flatnonzero(alpha_norm)
+        alpha_norm, rules, weights = self._firing(state)
         local = self.choose_local(rng, rules, explore=explore)
-        weights = alpha_norm[rules]
-        action = (weights * self.actions[rules, local]).sum()
-        q = (weights * self.q[rules, local]).sum()
-        self._pending = (rules, local, weights, q)
+        chosen = local.tolist()
+        action = np.float64(numpy_sum([w * self.actions.item(i, j) for w, i, j in zip(weights, rules.tolist(), chosen)]))
+        q = np.float64(numpy_sum([w * self.q.item(i, j) for w, i, j in zip(weights, rules.tolist(), chosen)]))
+        self._pending = (rules, local, alpha_norm[rules], q)
         return action, {"rules": rules, "local": local, "alpha_norm": alpha_norm, "q": q}
 
     def value(self, state):
         """V*(s) = sum_i alpha_norm_i max_j q_ij."""
-        alpha_norm = self.rule_base.truth(state)[1]
+        _, rules, weights = self._firing(state)
+        return np.float64(numpy_sum([w * max(q_row) for w, q_row in zip(weights, self.q[rules].tolist())]))
+
+    def _firing(self, state):
+        """(alpha_norm, the firing rules, their alpha_norm as floats) of one state; kept for the rule base's
+        kept truth values (RuleBase.truth), which come back for the same state every putt on a green."""
+        _, alpha_norm = self.rule_base.truth(state)
+        if self._firing_of is not None and self._firing_of[0] is alpha_norm:
+            return self._firing_of
+        if alpha_norm.ndim != 1:
+            raise ValueError(f"state must have shape ({self.rule_base.n_inputs},), one state, got {np.shape(state)}")
         rules = np.flatnonzero(alpha_norm)
-        return (alpha_norm[rules] * self.q[rules].max(axis=1)).sum()
+        self._firing_of = (alpha_norm, rules, alpha_norm[rules].tolist())
+        return self._firing_of
 
     def update(self, reward, next_state, terminal):
         """TD step on the last act(): dQ = r + gamma V*(s') - Q(s, a), V* = 0 if terminal (Eq. 2.10).

@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 
+SMALL_ARRAY = 16  # up to this many values, finiteness is checked in Python floats: a numpy call costs more
+
 
 def finite_array(name, value, *, shape=None, last_dim=None, ndim=None):
     """Return `value` as a float array, checking it is finite and has the expected shape.
@@ -20,7 +22,7 @@ def finite_array(name, value, *, shape=None, last_dim=None, ndim=None):
         raise ValueError(f"{name} must have shape (..., {last_dim}), got {array.shape}")
     if ndim is not None and array.ndim != ndim:
         raise ValueError(f"{name} must have {ndim} axes, got shape {array.shape}")
-    if not np.isfinite(array).all():
+    if not (all(map(math.isfinite, array.ravel().tolist())) if array.size <= SMALL_ARRAY else np.isfinite(array).all()):
         raise ValueError(f"{name} must be finite (no NaN or inf), got {array!r}")
     return array
 
