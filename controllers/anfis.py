@@ -7,7 +7,7 @@ The thesis's presets refine each decision with a one-input model of 3 or 5 bells
 putt at a time. For arrays that small numpy's cost per call is most of the time, so `predict` and
 `partial_fit` ("hybrid") take one sample of a one-input model in Python floats (`_OnePass`,
 `_partial_fit_one`): the batch path's operations in the same order, its sums numpy's
-(controllers.numpy_sum). The two give the same bits wherever numpy's power and log are the C
+(controllers.numpy_floats). The two give the same bits wherever numpy's power and log are the C
 library's, as on CPUs without AVX-512 (tests/test_anfis.py compares them).
 """
 
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers import persistence
-from controllers.numpy_sum import numpy_sum
+from controllers.numpy_floats import numpy_sum
 from controllers.validation import finite_array, finite_scalar, in_interval, one_of, positive_int
 
 MODES = ("hybrid", "gd", "lse_then_gd", "lse")

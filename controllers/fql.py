@@ -4,7 +4,7 @@ import numpy as np
 
 from controllers import persistence
 from controllers.fuzzy import RuleBase
-from controllers.numpy_sum import numpy_sum
+from controllers.numpy_floats import numpy_sum
 from controllers.validation import finite_array, finite_scalar, in_interval
 
 
@@ -64,7 +64,7 @@ class FuzzyQLearner:
 
         Only firing rules (alpha > 0) choose; info holds "rules" (their indices), "local" (the
         singleton index each chose), "alpha_norm" (all rules) and "q" (the global Q). The weighted
-        sums are numpy's (controllers.numpy_sum) on Python floats.
+        sums are numpy's (controllers.numpy_floats) on Python floats.
         """
         alpha_norm, rules, weights = self._firing(state)
         local = self.choose_local(rng, rules, explore=explore)

@@ -44,6 +44,7 @@ from controllers.anfis import ANFIS
 from controllers.fql import FuzzyQLearner
 from controllers.feedback import PuttFeedback
 from controllers.fuzzy import RuleBase
+from controllers.numpy_floats import numpy_clip
 from controllers.conventions import (CORRIDOR_HALF_WIDTH_M, DECIMETRES_PER_M, FAST_STIMP_FT, HILL_HEIGHT_UNIT_M,
                                      SLOW_STIMP_FT, STATE_NAMES, wrap_deg)
 from controllers.presets import PartConfig, Preset
@@ -129,12 +130,15 @@ class AgentPart:
         low, high = self.command_limits
         if self._heading and not low <= command <= high:
             return float(low + (command - low) % FULL_TURN_DEG)
-        return float(np.clip(command, low, high))
+        return numpy_clip(float(command), low, high)
 
     def _anfis_input(self, decision: float, states: np.ndarray) -> np.ndarray:
         """The decision and the context states, each scaled from its range to [0, 1]."""
+        scaled = numpy_clip(float((decision - self._decision_low) / self._decision_span), 0.0, 1.0)
+        if not self._context_index:
+            return np.array([scaled])
         context = (states[self._context_index] - self._context_low) / self._context_span
-        return np.clip(np.concatenate([[(decision - self._decision_low) / self._decision_span], context]), 0.0, 1.0)
+        return np.concatenate([[scaled], np.clip(context, 0.0, 1.0)])
 
     def _anfis_target(self, desired_command: float) -> float:
         """What the ANFIS learns toward, in command units. A heading's map runs on past the yaw's
@@ -242,7 +246,7 @@ class MissCorrector:
             return u
         step = self.config.correction_gain * e / self._slope(situation, u, e)
         self.previous = [situation, u, e]
-        proposal = u - float(np.clip(step, -self.max_step, self.max_step))
+        proposal = u - numpy_clip(float(step), -self.max_step, self.max_step)
         if self.config.correction != "bracketed" or e == 0.0:
             return proposal
         short, long = self._update_bracket(situation, u, e, other)

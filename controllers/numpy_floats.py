@@ -1,12 +1,14 @@
-"""numpy's sum of a contiguous float64 vector, in Python floats, for the learners' single-sample paths.
+"""numpy's sum and clip, in Python floats, for the learners' single-sample paths.
 
 A handful of numbers is summed several times faster in Python than through a numpy call. To give
 the same bits as the numpy code it stands in for, the sum must be numpy's: `ndarray.sum` starts from
 0.0 and adds the pairwise sum of numpy's loops (numpy/_core/src/umath/loops_utils.h.src,
 `pairwise_sum`): under 8 values one after another; up to 128 in eight running sums, a value in
 eight to each, then ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7)) and the rest one by one;
-beyond 128 the two halves (the first a multiple of 8) summed apart. tests/test_numpy_sum.py checks
+beyond 128 the two halves (the first a multiple of 8) summed apart. tests/test_numpy_floats.py checks
 it against numpy's own, so a numpy that sums otherwise fails there.
+
+`numpy_clip` is `np.clip` of one float, NaN and signed zeros alike: a value equal to a bound is kept.
 """
 
 PAIRWISE_BLOCK = 128
@@ -36,3 +38,9 @@ def _pairwise(values: list[float], start: int, count: int) -> float:
     half = count // 2
     half -= half % 8
     return _pairwise(values, start, half) + _pairwise(values, start + half, count - half)
+
+
+def numpy_clip(value: float, low: float, high: float) -> float:
+    """`float(np.clip(value, low, high))`, bit for bit: NaN stays NaN, and a value equal to a bound is kept
+    (Python's max and min return their first argument unless the second is larger or smaller)."""
+    return min(max(value, low), high)

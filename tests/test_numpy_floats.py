@@ -1,9 +1,9 @@
-"""controllers.numpy_sum gives numpy's own sum, bit for bit: the learners' single-sample paths rely on it."""
+"""controllers.numpy_floats gives numpy's own sum and clip, bit for bit: the learners' single-sample paths rely on it."""
 
 import numpy as np
 import pytest
 
-from controllers.numpy_sum import numpy_sum
+from controllers.numpy_floats import numpy_clip, numpy_sum
 
 
 @pytest.mark.parametrize("count", [*range(0, 40), 127, 128, 129, 200, 300, 1000])
@@ -29,3 +29,11 @@ def test_numpy_sum_rounds_as_pairwise_not_left_to_right():
     for v in values:
         left_to_right += v
     assert numpy_sum(values) == np.array(values).sum() != left_to_right
+
+
+def test_numpy_clip_is_numpys_clip_bit_for_bit():
+    values = [-2.0, -0.0, 0.0, 0.5, 1.0, 3.0, 1e-300, -1e-300, float("nan"), float("inf"), -float("inf")]
+    for low, high in ((0.0, 1.0), (-0.0, 1.0), (-1.0, -0.0), (0.5, 0.5), (-1.0, 2.0)):
+        for value in values:
+            expected = np.clip(value, low, high)
+            assert np.array([numpy_clip(value, low, high)]).tobytes() == np.array([expected]).tobytes(), (value, low, high)
