@@ -189,16 +189,18 @@ def test_the_ball_rests_still_while_the_head_swings_down():
     assert 0.0 < settled_depth_m < 2e-5  # the soft contact carries the ball's weight a few micrometres in
 
 
-def test_the_held_approach_in_one_call_steps_as_one_at_a_time(monkeypatch):
-    """The strike's held approach is stepped in as few calls as the trajectory samples allow; stepped
-    one strike step a call instead, every putt comes out the same, bit for bit."""
+@pytest.mark.parametrize("batched", ["_held_strike_steps", "_held_stroke_steps"])
+def test_the_held_approach_in_one_call_steps_as_one_at_a_time(monkeypatch, batched):
+    """The held approach, the stroke's last single steps and the strike's, is stepped in as few calls as
+    the trajectory samples allow; stepped one step a call instead, every putt comes out the same, bit
+    for bit."""
     green = flat_green()
     results = []
     for one_at_a_time in (False, True):
         sim = PuttSimulator(green, result_cache_size=0)
         if one_at_a_time:
-            monkeypatch.setattr(sim, "_held_strike_steps", lambda to_the_ball_s, next_sample_s: 1)
-        results.append([sim.putt(swing, 91.0) for swing in (0.4, 1.1, 2.3, 4.0)])
+            monkeypatch.setattr(sim, batched, lambda *args: 1)
+        results.append([sim.putt(swing, 91.0) for swing in (0.1, 0.4, 1.1, 2.3, 4.0, 5.0)])
     for batched, single in zip(*results):
         for field in ("final_position_m", "ball_positions_m", "times_s", "arm_quats_wxyz"):
             assert getattr(batched, field).tobytes() == getattr(single, field).tobytes(), field

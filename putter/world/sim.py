@@ -296,7 +296,11 @@ class PuttSimulator:
         for steps in (SAMPLE_STEPS, 1):
             gap_rad = 2.0 * d.ctrl[s.swing_actuator] * steps * s.timestep_s
             while d.qpos[s.swing_qpos] + gap_rad < -STRIKE_ZONE_RAD:
-                last_sample_s = self._step_held(steps, "stroke", samples, last_sample_s)
+                if steps == 1:  # the single steps the test would take one at a time, in one call
+                    steps_now = self._steps_before_a_sample(self._held_stroke_steps(gap_rad), s.timestep_s, last_sample_s)
+                    last_sample_s = self._step_held(steps_now, "stroke", samples, last_sample_s)
+                else:
+                    last_sample_s = self._step_held(steps, "stroke", samples, last_sample_s)
         s.enter(m, "strike")
         m.opt.disableactuator = 1 << int(m.actuator_group[s.swing_actuator])
         self.roll.set_skidding(True)  # the struck ball slides on the green
@@ -360,15 +364,25 @@ class PuttSimulator:
             return d.time
         return last_sample_s
 
+    def _held_stroke_steps(self, step_rad: float) -> int:
+        """How many single stroke steps from now all find the swing more than `step_rad` (the most a step
+        covers, the stroke's bound of twice the commanded speed) short of the strike zone: n steps, with
+        the swing now n `step_rad` short of it at least; at least 1."""
+        room_rad = -STRIKE_ZONE_RAD - float(self.data.qpos[self.scene.swing_qpos])
+        return max(int(room_rad / step_rad) - 1, 1)
+
     def _held_strike_steps(self, to_the_ball_s: float, last_sample_s: float) -> int:
         """How many strike steps from now all find the face more than HELD_STRIKE_STEPS steps from the ball
         (it closes at an all but constant speed: a step to spare), none but the last bringing the next
-        trajectory sample due (`_step_held`'s test, on the time MuJoCo adds up a step at a time, as here);
-        at least 1. Stepped in one call they are the steps the loop would take one at a time, bit for bit."""
-        s = self.scene
-        dt, sample_s = s.strike_timestep_s, SAMPLE_STEPS * s.timestep_s
-        steps = max(int(to_the_ball_s / dt) - HELD_STRIKE_STEPS - 1, 1)
-        time_s = self.data.time
+        trajectory sample due (`_steps_before_a_sample`); at least 1. Stepped in one call they are the steps
+        the loop would take one at a time, bit for bit."""
+        dt = self.scene.strike_timestep_s
+        return self._steps_before_a_sample(max(int(to_the_ball_s / dt) - HELD_STRIKE_STEPS - 1, 1), dt, last_sample_s)
+
+    def _steps_before_a_sample(self, steps: int, dt: float, last_sample_s: float) -> int:
+        """`steps` steps of `dt`, or fewer: up to the first that brings the next trajectory sample due
+        (`_step_held`'s test, on the time MuJoCo adds up a step at a time, as here)."""
+        sample_s, time_s = SAMPLE_STEPS * self.scene.timestep_s, self.data.time
         for k in range(1, steps + 1):
             time_s += dt
             if time_s - last_sample_s >= sample_s - 1e-9:
