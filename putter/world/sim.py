@@ -30,6 +30,13 @@ DISABLE_CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 # Until the face is this many strike steps from the ball, the ball is held at rest and nothing's contacts
 # are stepped (PuttSimulator.stroke); then the green's contact carries the ball's weight again.
 HELD_STRIKE_STEPS = 5
+# The strike zone's gap: the strike's contact steps begin once the time to close the face's gap to the ball, up
+# to this, is within HELD_STRIKE_STEPS strike steps (for the fastest swings, as soon as the strike zone is
+# entered). The held steps before are counted from the whole gap, measured up to STRIKE_GAP_SEARCH_M, beyond
+# the widest a stroke leaves for the strike (the zone and two 1 ms steps of the fastest swing): however they are
+# grouped, they end at the same step.
+STRIKE_ZONE_GAP_M = STRIKE_ZONE_RAD * SWING_PIVOT_HEIGHT_M
+STRIKE_GAP_SEARCH_M = 0.05
 SETTLE_S = 0.1  # the ball set down on the green rests in its contact within this (solref's 5 ms time constant)
 RAISED_ARM_RAD = -1.0  # swing angle that parks the head clear of a released ball
 MIN_SWING_RADPS = 0.1  # slower swings barely reach the ball; the velocity motor's range starts here
@@ -307,12 +314,13 @@ class PuttSimulator:
         touched = False
         while True:
             if not touched:
-                to_the_ball_s = self._time_to_the_ball_s()
+                gap_m = self._gap_to_the_ball_m()
+                to_the_ball_s = self._time_to_the_ball_s(min(gap_m, STRIKE_ZONE_GAP_M))
                 cut = self._step_to_the_contact(to_the_ball_s)
                 samples.steps["strike"] += cut
                 if not cut and to_the_ball_s > HELD_STRIKE_STEPS * s.strike_timestep_s:
-                    # the steps that all find the face that far yet, in one call
-                    held = self._held_strike_steps(to_the_ball_s, last_sample_s)
+                    # the steps that all find the face that far yet, counted from the whole gap, in one call
+                    held = self._held_strike_steps(self._time_to_the_ball_s(gap_m), last_sample_s)
                     last_sample_s = self._step_held(held, "strike", samples, last_sample_s)
                     continue
             swing_before_radps = float(d.qvel[s.swing_qvel])
@@ -336,14 +344,17 @@ class PuttSimulator:
         d.ctrl[s.swing_actuator] = 0.0
         return samples
 
-    def _time_to_the_ball_s(self) -> float:
-        """How long the face takes to meet the ball (CONTACT_START_OVERLAP_M into it): the geoms' distance,
-        closed at the swing's speed times the pivot's height (the head flies free in the strike zone:
-        its speed changes by parts in a million a step)."""
+    def _gap_to_the_ball_m(self) -> float:
+        """The distance between the face and the ball (up to STRIKE_GAP_SEARCH_M)."""
         m, d, s = self.model, self.data, self.scene
         mujoco.mj_kinematics(m, d)  # the geoms where the last step left them
-        gap_m = mujoco.mj_geomDistance(m, d, s.head_geom, s.ball_geom, STRIKE_ZONE_RAD * SWING_PIVOT_HEIGHT_M, None)
-        closing_mps = float(d.qvel[s.swing_qvel]) * SWING_PIVOT_HEIGHT_M
+        return mujoco.mj_geomDistance(m, d, s.head_geom, s.ball_geom, STRIKE_GAP_SEARCH_M, None)
+
+    def _time_to_the_ball_s(self, gap_m: float) -> float:
+        """How long the face takes to close `gap_m` and meet the ball (CONTACT_START_OVERLAP_M into it), at the
+        swing's speed times the pivot's height (the head flies free in the strike zone: its speed changes
+        by parts in a million a step)."""
+        closing_mps = float(self.data.qvel[self.scene.swing_qvel]) * SWING_PIVOT_HEIGHT_M
         return (gap_m + CONTACT_START_OVERLAP_M) / closing_mps if closing_mps > 0 else math.inf
 
     def _step_held(self, steps: int, phase: str, samples: Samples, last_sample_s: float) -> float:
