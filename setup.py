@@ -3,7 +3,8 @@
 Packages: putter and controllers with their subpackages, the presets' folder, and the top-level models/
 folder installed as putter.models (pyproject.toml maps the folder and lists each folder's data files).
 The kernel is optional: without a C compiler the install goes on and the roll runs in Python
-(putter.world.roll). -ffp-contract=off keeps the kernel's arithmetic that of the Python loop, bit for bit.
+(putter.world.roll). -ffp-contract=off keeps the kernel's arithmetic that of the Python loop, bit for bit;
+-O3 reorders no floating-point arithmetic (that would take -ffast-math).
 """
 
 from setuptools import Extension, find_packages, setup
@@ -13,4 +14,4 @@ DATA_PACKAGES = ["controllers.presets", "controllers.presets.peers", "putter.mod
 
 setup(packages=find_packages(include=["putter", "putter.*", "controllers", "controllers.*"]) + DATA_PACKAGES,
       ext_modules=[Extension("putter.world._plane_roll", ["putter/world/_plane_roll.c"],
-                             extra_compile_args=["-O2", "-ffp-contract=off"], libraries=["m"], optional=True)])
+                             extra_compile_args=["-O3", "-ffp-contract=off"], libraries=["m"], optional=True)])
