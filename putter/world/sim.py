@@ -207,10 +207,11 @@ class PuttSimulator:
                 raise CommandError(f"{name}: {value} {unit} is outside the actuator range [{lo:g}, {hi:g}]")
 
     # -- simulation ---------------------------------------------------------------
-    def reset(self, swing_radps: float, direction_deg: float) -> None:
+    def reset(self, swing_radps: float, direction_deg: float, *, forward: bool = True) -> None:
         """The state every putt starts from: the ball at the green's start, the arm at the top of its
         backswing aimed at `direction_deg`, its motors commanded to swing at `swing_radps`; the
-        model stepping as the stroke does (Scene.enter "stroke")."""
+        model stepping as the stroke does (Scene.enter "stroke"). With `forward` False only the bodies'
+        poses are computed (mj_kinematics), as a stroke needs before its first step computes the rest."""
         m, d, s = self.model, self.data, self.scene
         mujoco.mj_resetData(m, d)
         m.opt.disableactuator = 0  # the swing motor drives again (stroke releases it for the strike)
@@ -222,7 +223,7 @@ class PuttSimulator:
         d.qpos[s.swing_qpos] = -BACKSWING_RAD
         d.ctrl[s.direction_actuator] = yaw_rad
         d.ctrl[s.swing_actuator] = swing_radps
-        mujoco.mj_forward(m, d)
+        (mujoco.mj_forward if forward else mujoco.mj_kinematics)(m, d)
 
     def address(self, direction_deg: float) -> None:
         """Set up the pose every putt starts from: the ball at rest at the start and the arm at the
@@ -290,7 +291,7 @@ class PuttSimulator:
         (models/putting_green.xml, docs/RESULTS.md "Launch"). The step in which the face would reach
         the ball is cut short at the touch (`_step_to_the_contact`), so that the contact is stepped
         alike for every command, and the launch grows smoothly with the swing."""
-        self.reset(swing_radps, direction_deg)
+        self.reset(swing_radps, direction_deg, forward=False)
         samples = self.new_samples()
         m, d, s = self.model, self.data, self.scene
         sample_s, last_sample_s = SAMPLE_STEPS * s.timestep_s, d.time
