@@ -296,7 +296,8 @@ class PuttSimulator:
         m, d, s = self.model, self.data, self.scene
         sample_s, last_sample_s = SAMPLE_STEPS * s.timestep_s, d.time
         # Far from the ball, step in chunks of a sample, then one step at a time: the head cannot
-        # cover the gap left within one chunk or step. Nothing touches there but the resting ball and
+        # cover the gap left within one chunk or step (the single steps that all leave it so are taken in
+        # one call, `_held_stroke_steps`). Nothing touches there but the resting ball and
         # the green, so until the face is HELD_STRIKE_STEPS strike steps from the ball the steps skip the
         # contacts (the ball's on the heightfield is most of a step's cost), and the ball is held where it
         # rests, settled into the green (`_settle_the_ball`); the last steps before the strike step it on
@@ -304,11 +305,9 @@ class PuttSimulator:
         for steps in (SAMPLE_STEPS, 1):
             gap_rad = 2.0 * d.ctrl[s.swing_actuator] * steps * s.timestep_s
             while d.qpos[s.swing_qpos] + gap_rad < -STRIKE_ZONE_RAD:
-                if steps == 1:  # the single steps the test would take one at a time, in one call
-                    steps_now = self._steps_before_a_sample(self._held_stroke_steps(gap_rad), s.timestep_s, last_sample_s)
-                    last_sample_s = self._step_held(steps_now, "stroke", samples, last_sample_s)
-                else:
-                    last_sample_s = self._step_held(steps, "stroke", samples, last_sample_s)
+                batch = steps if steps > 1 else self._steps_before_a_sample(
+                    self._held_stroke_steps(gap_rad), s.timestep_s, last_sample_s)
+                last_sample_s = self._step_held(batch, "stroke", samples, last_sample_s)
         s.enter(m, "strike")
         m.opt.disableactuator = 1 << int(m.actuator_group[s.swing_actuator])
         self.roll.set_skidding(True)  # the struck ball slides on the green
