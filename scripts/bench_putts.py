@@ -16,7 +16,7 @@ heightfields at the cup timestep). With the rolling sphere (the default plane ph
 the roll away from the cup take no mj_step: their row is the time of the sphere's kernel calls in the
 putt loop. What the putt loop spends beyond them (the samples, the stop checks, the Python between)
 is the "loop" row; "putt loop / bare mj_step" is the putt loop's time over the bare steps' sum, and
-"/ (bare mj_step + the sphere)" over that and the sphere's time. Reports medians over repeats.
+"/ (bare mj_step + the sphere)" over that and the sphere's time. Reports medians over repeats; each repeat times the three one after another, and the ratios are the medians of the repeats' own.
 
 Then the cost of recording (putter/views/recording/): the same putts, each logged with
 `Recorder.log_putt` to an .rrd file, at full rate and with --rerun-every 10; the time includes
@@ -156,11 +156,18 @@ class StepRecorder:
 def phase_breakdown(label: str, sim: PuttSimulator, putts, repeats: int) -> None:
     """Print the cost of each phase of `putts` on `sim`, a simulator of the default scene settings
     (the module's docstring says how)."""
-    loop_s = statistics.median(time_putts(sim, putts)[0] for _ in range(repeats))
     python = PuttSimulator(sim.green, result_cache_size=0, compiled_roll=False)  # the same putts, bit for bit
     recorder = StepRecorder(python)
     recorder.play(putts)
-    replays = [recorder.replay() for _ in range(repeats)]
+    # each repeat times the putt loop, the bare steps and the sphere one after another, so that a change of
+    # the machine's speed between repeats moves all three; the ratios are the medians of each repeat's
+    loops, replays, spheres = [], [], []
+    for _ in range(repeats):
+        loops.append(time_putts(sim, putts)[0])
+        replays.append(recorder.replay())
+        spheres.append(sphere_seconds(sim, putts))
+    loop_s, sphere_s = statistics.median(loops), statistics.median(spheres)
+    bare_each = [sum(seconds for _, seconds in replay.values()) for replay in replays]
     n = len(putts)
     bare = {phase: (replays[0][phase][0], statistics.median(r[phase][1] for r in replays)) for phase in PHASES}
     bare_s = sum(seconds for _, seconds in bare.values())
@@ -172,15 +179,17 @@ def phase_breakdown(label: str, sim: PuttSimulator, putts, repeats: int) -> None
         if steps:
             print(f"| {PHASE_NAMES[phase]} | {steps / n:.0f} | {seconds / steps * 1e6:.1f} | {seconds / n * 1e3:.2f} "
                   f"| {seconds / loop_s:.1%} |")
-    sphere_s = statistics.median(sphere_seconds(sim, putts) for _ in range(repeats))
     if sphere_s:
         print(f"| the rolling sphere's samples (skid, roll and flight away from the cup, in C) | | | "
               f"{sphere_s / n * 1e3:.2f} | {sphere_s / loop_s:.1%} |")
     loop_only = loop_s - bare_s - sphere_s
     print(f"| the loop beyond mj_step and the sphere (samples, stop checks, holding the ball, Python) | | | {loop_only / n * 1e3:.2f} "
           f"| {loop_only / loop_s:.1%} |")
-    print(f"putt loop / bare mj_step of the same steps: {loop_s / bare_s:.3f}"
-          + (f"; putt loop / (bare mj_step + the sphere): {loop_s / (bare_s + sphere_s):.3f}" if sphere_s else ""))
+    over_bare = statistics.median(loop / bare for loop, bare in zip(loops, bare_each))
+    over_both = statistics.median(loop / (bare + sphere) for loop, bare, sphere in zip(loops, bare_each, spheres))
+    print(f"putt loop / bare mj_step of the same steps: {over_bare:.3f}"
+          + (f"; putt loop / (bare mj_step + the sphere): {over_both:.3f}" if sphere_s else "")
+          + f" (medians of the {repeats} repeats' own ratios)")
 
 
 def sphere_seconds(sim: PuttSimulator, putts) -> float:
