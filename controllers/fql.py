@@ -68,9 +68,9 @@ class FuzzyQLearner:
         """
         alpha_norm, rules, weights = self._firing(state)
         local = self.choose_local(rng, rules, explore=explore)
-        chosen = local.tolist()
-        action = np.float64(numpy_sum([w * self.actions.item(i, j) for w, i, j in zip(weights, rules.tolist(), chosen)]))
-        q = np.float64(numpy_sum([w * self.q.item(i, j) for w, i, j in zip(weights, rules.tolist(), chosen)]))
+        chosen = list(zip(weights, rules.tolist(), local.tolist()))
+        action = np.float64(numpy_sum([w * self.actions.item(i, j) for w, i, j in chosen]))
+        q = np.float64(numpy_sum([w * self.q.item(i, j) for w, i, j in chosen]))
         self._pending = (rules, local, alpha_norm[rules], q)
         return action, {"rules": rules, "local": local, "alpha_norm": alpha_norm, "q": q}
 
