@@ -10,6 +10,7 @@ run() { echo "== putter experiment $*" >&2; /usr/bin/time -f "   wall %e s" putt
 run table5 --runs 500 --out runs/table5
 run generalize --runs 200 --out runs/generalize
 run generalize --preset general --runs 200 --out runs/generalize_general
+python scripts/heldout_spread.py runs/generalize --bases 20000,30000,40000,50000,60000 --workers "$workers"
 run table6 --runs 500 --episodes 1 --out runs/table6
 run table5 --runs 500 --first-seed 500 --episodes 1 --out runs/table5_seeds500
 run table6 --runs 500 --first-seed 500 --episodes 1 --out runs/table6_seeds500
