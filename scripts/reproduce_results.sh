@@ -2,7 +2,7 @@
 # Every learning experiment behind docs/RESULTS.md (sections 2 and 3: the thesis, and the agent against its peers),
 # with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped
 # when run again; the results go to runs/NAME/. On a 2-core machine the experiments took about 27 minutes
-# in all (the sum of their wall times), the four deep-RL peers about 8 more.
+# in all (the sum of their wall times), the held-out spread about 3 more, the four deep-RL peers about 8 more.
 # Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
 workers="${1:-2}"
