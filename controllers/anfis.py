@@ -115,7 +115,7 @@ class ANFIS:
         """Output y (Eq. 2.13) for X of shape (..., n_inputs); returns shape (...)."""
         X = finite_array("X", X, last_dim=self.n_inputs)
         if X.shape == (1,):
-            return np.float64(self._one_pass(X.item()).y)
+            return np.float64(self._one_pass(X.item(), self.a.tolist(), self.b.tolist()).y)
         return self._forward(X.reshape(-1, self.n_inputs)).y.reshape(X.shape[:-1])[()]
 
     def rmse(self, X, y):
@@ -245,14 +245,15 @@ class ANFIS:
         y = (regressors * self.theta.ravel()).sum(axis=1)
         return _Pass(offset, abs_u, power, mu, others, total, x_aug, regressors, y)
 
-    def _one_pass(self, x: float) -> "_OnePass":
-        return _OnePass(x, self.a.tolist(), self.b.tolist(), self.c.tolist(), self.theta.ravel().tolist())
+    def _one_pass(self, x: float, a: list, b: list) -> "_OnePass":
+        """`_OnePass` of x, with the bells' a and b as lists."""
+        return _OnePass(x, a, b, self.c.tolist(), self.theta.ravel().tolist())
 
     def _partial_fit_one(self, x: float, y_desired: float) -> float:
         """partial_fit in "hybrid" mode of one sample of a one-input model: `_rls_step`, then
         `_premise_jacobians` in Python floats, operation for operation, and `_apply_step`."""
         a, b = self.a.tolist(), self.b.tolist()
-        one = self._one_pass(x)
+        one = self._one_pass(x, a, b)
         self.theta += self._rls_step(np.array(one.regressors), y_desired - one.y).reshape(self.theta.shape)
         theta = self.theta.ravel().tolist()
         y_after = one.output(theta)

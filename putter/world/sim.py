@@ -294,7 +294,7 @@ class PuttSimulator:
         self.reset(swing_radps, direction_deg, forward=False)
         samples = self.new_samples()
         m, d, s = self.model, self.data, self.scene
-        sample_s, last_sample_s = SAMPLE_STEPS * s.timestep_s, d.time
+        last_sample_s = d.time
         # Far from the ball, step in chunks of a sample, then one step at a time: the head cannot
         # cover the gap left within one chunk or step (the single steps that all leave it so are taken in
         # one call, `_held_stroke_steps`). Nothing touches there but the resting ball and
@@ -333,7 +333,7 @@ class PuttSimulator:
             touched |= touching
             if touched and not touching:
                 break
-            if d.time - last_sample_s >= sample_s - 1e-9:
+            if self._sample_due(d.time, last_sample_s):
                 samples.take()
                 last_sample_s = d.time
             if d.time > self.time_limit_s:
@@ -370,7 +370,7 @@ class PuttSimulator:
         d.qpos[s.ball_qpos], d.qvel[s.ball_qvel] = self._settled_ball_qpos, 0.0
         samples.steps[phase] += steps
         check_health(d)
-        if d.time - last_sample_s >= SAMPLE_STEPS * s.timestep_s - 1e-9:
+        if self._sample_due(d.time, last_sample_s):
             samples.take()
             return d.time
         return last_sample_s
@@ -392,13 +392,17 @@ class PuttSimulator:
 
     def _steps_before_a_sample(self, steps: int, dt: float, last_sample_s: float) -> int:
         """`steps` steps of `dt`, or fewer: up to the first that brings the next trajectory sample due
-        (`_step_held`'s test, on the time MuJoCo adds up a step at a time, as here)."""
-        sample_s, time_s = SAMPLE_STEPS * self.scene.timestep_s, self.data.time
+        (`_sample_due`, on the time MuJoCo adds up a step at a time, as here)."""
+        time_s = self.data.time
         for k in range(1, steps + 1):
             time_s += dt
-            if time_s - last_sample_s >= sample_s - 1e-9:
+            if self._sample_due(time_s, last_sample_s):
                 return k
         return steps
+
+    def _sample_due(self, time_s: float, last_sample_s: float) -> bool:
+        """Whether the stroke's next trajectory sample is due at `time_s`: a sample's time after the last."""
+        return time_s - last_sample_s >= SAMPLE_STEPS * self.scene.timestep_s - 1e-9
 
     def _step_to_the_contact(self, duration_s: float) -> int:
         """If the face would meet the ball (in `duration_s`, `_time_to_the_ball_s`) within the next two
