@@ -13,7 +13,7 @@ missing keys and wrong types are errors that name the file and the field.
     [*.anfis]    (absent: the decision is the command) words, learning_rate, forgetting, s0, mode, input_range,
                  prior_slope, prior_intercept, covariance_reset, context, context_ranges, context_words
     [planner]    (absent: none) spacing_m, ridge, smoothing, decel_prior_weight, margin_m, step_s, max_time_s, swing_span,
-                 yaw_span_deg, coarse_points, fine_points, accept_cost, bias_correction
+                 yaw_span_deg, coarse_points, fine_points, accept_cost, bias_correction, putter_launches
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ MAX_WORDS = 25  # bells per ANFIS input at most (the rules, and RLS's covariance
 MAX_ANFIS_RULES = 256
 MAX_PLANNER_CANDIDATES = 10_000  # putts modelled per candidate grid (the tuned preset: 357 and 81)
 MAX_PLANNER_STEPS = 10_000  # time steps of one modelled roll, max_time_s / step_s (tuned: 600)
+MAX_PUTTER_LAUNCHES = 64  # rows of a planner's putter calibration (tuned: 4)
 PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")
 CORRECTIONS = ("proportional", "secant", "bracketed")
@@ -143,7 +144,10 @@ class PlannerConfig:
     """The model-based planner of the next putt (controllers.roll_planner): the slope model's bump
     spacing, ridge, smoothing and weight of the stimp's rolling-resistance prior, how far beyond the start
     and hole it reaches, the modelled roll's step and time limit, and the candidate grids (the
-    coarse one spans ±swing_span of log swing and ±yaw_span_deg; the fine one a coarse step)."""
+    coarse one spans ±swing_span of log swing and ±yaw_span_deg; the fine one a coarse step), and the
+    putter's calibration: launches measured on a flat green, each [swing_radps, skid_m,
+    skid_bearing_offset_deg, speed_mps, velocity_offset_deg] (roll_model.Launch without its yaw;
+    scripts/calibrate_putter.py measures them), which the launch map starts from."""
 
     spacing_m: float = _within(0.0, low_open=True)
     ridge: float = _within(0.0)
@@ -158,6 +162,7 @@ class PlannerConfig:
     fine_points: tuple[int, int]
     accept_cost: float = _within(0.0)
     bias_correction: bool
+    putter_launches: tuple[tuple[float, float, float, float, float], ...] = ()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -290,7 +295,18 @@ def load_preset(name_or_path: str | Path) -> Preset:
             raise PresetError(f"{where}: {field}: expected two integers >= 2, got {value!r}")
         return tuple(value)
 
-    planner = table_of(PlannerConfig, {"coarse_points": counts, "fine_points": counts})
+    def launches(value, field):
+        if not isinstance(value, list) or len(value) > MAX_PUTTER_LAUNCHES:
+            raise PresetError(f"{where}: {field}: expected a list of at most {MAX_PUTTER_LAUNCHES} launches, "
+                              f"got {value!r}"[:300])
+        rows = tuple(numbers(row, f"{field}[{i}]", count=5) for i, row in enumerate(value))
+        for i, (swing, skid, _, speed, _) in enumerate(rows):
+            if not (swing > 0 and skid >= 0 and speed > 0):
+                raise PresetError(f"{where}: {field}[{i}]: needs swing_radps > 0, skid_m >= 0 and speed_mps > 0, "
+                                  f"got {list(rows[i])}")
+        return rows
+
+    planner = table_of(PlannerConfig, {"coarse_points": counts, "fine_points": counts, "putter_launches": launches})
     preset = _take(table, Preset, where, "",
                    {"fql": table_of(FQLConfig), "reward": table_of(RewardShape, all_required=True), "strength": part,
                     "direction": part, "planner": planner})

@@ -48,7 +48,7 @@ from controllers.numpy_floats import numpy_clip
 from controllers.conventions import (CORRIDOR_HALF_WIDTH_M, DECIMETRES_PER_M, FAST_STIMP_FT, HILL_HEIGHT_UNIT_M,
                                      SLOW_STIMP_FT, STATE_NAMES, wrap_deg)
 from controllers.presets import PartConfig, Preset
-from controllers.roll_planner import RollPlanner
+from controllers.roll_planner import HillGuess, RollPlanner
 
 DISTANCE_DM = ("distance", [3.0, 23.3, 44.6, 65.3, 86.0], ["VeryShort", "Short", "Normal", "Long", "VeryLong"])
 GRASS = ("grass", [0.0, 0.5, 1.0], ["Fast", "Normal", "Slow"])
@@ -286,6 +286,11 @@ def part_misses(*, stop_reason: str, putt_length_m: float, rolled_along_m: float
     return {"strength": strength, "direction": float(miss_bearing_deg)}
 
 
+def hill_guess(states) -> HillGuess:
+    """The hill as the observed states s1..s5 give it: s3's rise and s5's offset to the right, in metres."""
+    return HillGuess(rise_m=float(states[2]) * HILL_HEIGHT_UNIT_M, right_m=float(states[4]) * CORRIDOR_HALF_WIDTH_M)
+
+
 class PuttingAgent:
     """The integrated agent. `command_limits` holds each part's actuator range (swing rad/s, yaw deg)."""
 
@@ -313,13 +318,13 @@ class PuttingAgent:
         states = np.asarray(states, dtype=float)
         decisions = {name: part.act(states, self.rng, explore=explore) for name, part in self.parts.items()}
         if self.planner is not None:
-            distance_dm, grass, hill_height, direction_deg, hill_location = states
+            distance_dm, grass, _, direction_deg, _ = states
             bearing, distance_m = np.radians(direction_deg), distance_dm / DECIMETRES_PER_M
             first = self.planner.first_putt(
                 states.tolist(), decisions["strength"].command, decisions["direction"].command, start_xy=(0.0, 0.0),
                 hole_xy=(distance_m * np.cos(bearing), distance_m * np.sin(bearing)),
                 stimp_ft=FAST_STIMP_FT + grass * (SLOW_STIMP_FT - FAST_STIMP_FT),
-                hill_height_m=hill_height * HILL_HEIGHT_UNIT_M, hill_right_m=hill_location * CORRIDOR_HALF_WIDTH_M)
+                guess=hill_guess(states))
             for name, command in zip(("strength", "direction"), first or ()):
                 part = self.parts[name]
                 part.last_decision = dataclasses.replace(part.last_decision, command=float(command))
@@ -347,7 +352,7 @@ class PuttingAgent:
                                                               other=float(np.log(swing))),
         }
         if self.planner is not None and feedback.path is not None and not feedback.holed:
-            self.planner.observe(situation, swing, yaw, feedback.path)
+            self.planner.observe(situation, swing, yaw, feedback.path, guess=hill_guess(states))
             planned = self.planner.plan(swing, yaw, feedback.path)
             if planned is not None:
                 desired = {"strength": planned[0], "direction": planned[1]}

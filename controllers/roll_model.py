@@ -94,13 +94,18 @@ GRID_CELL_M = 0.05  # the slope model's gradient grid, sampled bilinearly along 
 
 
 class SlopeField:
-    """H(p) = Σ w_k exp(-|p - c_k|² / 2s²) over a square grid of centres c_k (spacing s), fitted
-    with the rolling resistance c to a = -∇H(p) - c v̂ by ridge least squares (`ridge` on the
-    weights). Normal equations accumulate, so a fit costs one small solve however many paths."""
+    """H(p) = H₀(p) + Σ w_k exp(-|p - c_k|² / 2s²) over a square grid of centres c_k (spacing s),
+    fitted with the rolling resistance c to a = -∇H(p) - c v̂ by ridge least squares (`ridge` on
+    the weights). H₀ is the `base` guess (a HillPrior; none: 0): the bumps fit what the paths say
+    differs from it, and where no path has been the model is the guess, so the hill's curvature
+    across a lone path (how balls aimed beside it diverge) comes from the guess, not from a flat
+    extrapolation. Normal equations accumulate, so a fit costs one small solve however many paths."""
 
     def __init__(self, lower_m, upper_m, *, spacing_m: float, ridge: float, smoothing: float,
-                 decel_prior_mps2: float, decel_prior_weight: float, grid_cell_m: float = GRID_CELL_M):
+                 decel_prior_mps2: float, decel_prior_weight: float, grid_cell_m: float = GRID_CELL_M,
+                 base: "HillPrior | None" = None):
         self.lower, self.upper = np.asarray(lower_m, float), np.asarray(upper_m, float)
+        self.base = base
         self.spacing_m = spacing_m
         self._centre_x, self._centre_y = (np.arange(lo, hi + spacing_m / 2, spacing_m)
                                           for lo, hi in zip(self.lower, self.upper))
@@ -116,7 +121,11 @@ class SlopeField:
         self.grid_cell_m = grid_cell_m
         self.weights = np.zeros(n - 1)
         self.decel_mps2 = decel_prior_mps2
-        self._gradient_grid = np.zeros((len(self._grid_y), len(self._grid_x), 2))
+        self._base_grid = np.zeros((len(self._grid_y), len(self._grid_x), 2))
+        if base is not None:
+            grid = np.stack(np.meshgrid(self._grid_x, self._grid_y, indexing="xy"), axis=-1)
+            self._base_grid = base.gradient(grid.reshape(-1, 2)).reshape(grid.shape)
+        self._gradient_grid = self._base_grid
 
     def _bumps_1d(self, coordinates, centres) -> tuple[np.ndarray, np.ndarray]:
         """One axis of the separable bumps: exp(-(x - c)² / 2s²) and its derivative, (N, C) each."""
@@ -134,13 +143,16 @@ class SlopeField:
         return np.stack([d_dx, d_dy], axis=1)
 
     def add(self, kinematics: PathKinematics) -> None:
-        """Accumulate one path's rolling samples: -a = ∇H(p) + c v̂."""
+        """Accumulate one path's rolling samples: -a - ∇H₀(p) = Σ w_k ∇φ_k(p) + c v̂."""
         if len(kinematics.positions_m) == 0:
             return
         basis = self._gradient_basis(kinematics.positions_m)  # (N, 2, K)
         unit = kinematics.velocities_mps / np.hypot(*kinematics.velocities_mps.T)[:, None]
         rows = np.concatenate([basis, unit[:, :, None]], axis=2).reshape(-1, len(self.rhs))
-        target = -kinematics.accelerations_mps2.reshape(-1)
+        target = -kinematics.accelerations_mps2
+        if self.base is not None:
+            target = target - self.base.gradient(kinematics.positions_m)
+        target = target.reshape(-1)
         self.normal += rows.T @ rows
         self.rhs += rows.T @ target
         self.samples += len(kinematics.positions_m)
@@ -168,7 +180,7 @@ class SlopeField:
         weights = self.weights.reshape(len(self._centre_y), len(self._centre_x))
         bx, dbx = self._bumps_1d(self._grid_x, self._centre_x)
         by, dby = self._bumps_1d(self._grid_y, self._centre_y)
-        self._gradient_grid = np.stack([by @ weights @ dbx.T, dby @ weights @ bx.T], axis=-1)
+        self._gradient_grid = self._base_grid + np.stack([by @ weights @ dbx.T, dby @ weights @ bx.T], axis=-1)
 
     def gradient(self, points) -> np.ndarray:
         """∇H at (N, 2) points, bilinear on the tabulated grid (0 outside it)."""
@@ -248,6 +260,12 @@ class LaunchMap:
 
     def add(self, launch: Launch) -> None:
         self.launches.append(launch)
+
+    def latest(self, count: int) -> "LaunchMap":
+        """The map of the last `count` launches alone."""
+        latest = LaunchMap()
+        latest.launches = self.launches[len(self.launches) - count:]
+        return latest
 
     def predict(self, swing_radps, yaw_deg, start_xy) -> tuple[np.ndarray, np.ndarray]:
         """Skid-end positions and velocities (each (N, 2)) for arrays of commands."""

@@ -20,8 +20,13 @@ a change of swing far below the model's error, and with the bias correction's sw
 planner circled there (RESULTS.md, `tuned`).
 
 The launch map (how the strike sends the ball off) belongs to the putter, not the green, so it
-carries over from green to green; on a new green `first_putt` plans the first putt with it on a
-guess of the green made from the observed states alone (roll_model.HillPrior).
+carries over from green to green, starting from the putter's calibration (`putter_launches`, measured
+on a flat green by scripts/calibrate_putter.py); on a new green `first_putt` plans the first putt
+with it on a guess of the green made from the observed states alone (roll_model.HillPrior). Once
+the ball has left the start on this green, this green's own launches replace the carried ones: the
+skid of a strike on a slope is not the flat green's. The guess stays as the slope model's prior
+mean (SlopeField's base), so what one path cannot show (the hill's curvature across it) is the
+guess's.
 """
 
 from __future__ import annotations
@@ -70,6 +75,15 @@ class Target:
 
 
 @dataclasses.dataclass(frozen=True)
+class HillGuess:
+    """What the observed states say of the hill: its rise above the start-hole baseline (s3, m) and
+    how far to the right of the line it stands (s5, m)."""
+
+    rise_m: float
+    right_m: float
+
+
+@dataclasses.dataclass(frozen=True)
 class PuttPath:
     """What the planner reads of one putt: the ball's path from the start (times in s, green-plane
     positions in m, orientations as w, x, y, z quaternions), the hole, the grass's stimp, and
@@ -95,18 +109,35 @@ class RollPlanner:
         self.situation: list | None = None
         self.frame: tuple | None = None  # (start_xy, hole_xy, stimp_ft)
         self.field: SlopeField | None = None
+        self.guess: HillGuess | None = None  # of the green in `frame`
         self.launches = LaunchMap()
+        self.launches.launches = [Launch(swing, 0.0, *rest) for swing, *rest in config.putter_launches]  # yaw unused
+        self.launches_here = 0  # the last of `launches` made on this green
         self.passes: list[list[float]] = []  # [log swing, yaw, observed strength, side, pass speed] per putt
 
-    def _start(self, situation: list, start_xy, hole_xy, stimp_ft: float) -> None:
+    def _start(self, situation: list, start_xy, hole_xy, stimp_ft: float, guess: HillGuess | None) -> None:
         c = self.config
         start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)
         self._check_model_size(np.abs(hole - start) + 2 * c.margin_m)
-        self.situation, self.frame = situation, (start.tolist(), hole.tolist(), float(stimp_ft))
+        self.situation, self.frame, self.guess = situation, (start.tolist(), hole.tolist(), float(stimp_ft)), guess
         self.field = SlopeField(np.minimum(start, hole) - c.margin_m, np.maximum(start, hole) + c.margin_m,
                                 spacing_m=c.spacing_m, ridge=c.ridge, smoothing=c.smoothing, decel_prior_mps2=stimp_decel_mps2(stimp_ft),
-                                decel_prior_weight=c.decel_prior_weight)
+                                decel_prior_weight=c.decel_prior_weight,
+                                base=None if guess is None else self._hill_prior(start, hole, stimp_ft, guess))
         self.passes = []
+        self.launches_here = 0
+
+    def _hill_prior(self, start, hole, stimp_ft: float, guess: HillGuess) -> HillPrior:
+        """The guessed green (HillPrior.from_rise): the round hill of spread PRIOR_SIGMA_M halfway along
+        the line and `guess.right_m` to its right, whose rise above the start-hole baseline is
+        `guess.rise_m`, over the model's box."""
+        line = hole - start
+        right = np.array([line[1], -line[0]]) / np.hypot(*line)
+        margin = self.config.margin_m
+        return HillPrior.from_rise(np.minimum(start, hole) - margin, np.maximum(start, hole) + margin,
+                                   start_m=start, hole_m=hole, rise_m=guess.rise_m,
+                                   centre_m=start + 0.5 * line + guess.right_m * right, sigma_m=PRIOR_SIGMA_M,
+                                   decel_mps2=stimp_decel_mps2(stimp_ft))
 
     def _check_model_size(self, box_m: np.ndarray) -> None:
         """Refuse (PresetError) a slope model over `box_m` (x, y) with more than MAX_SLOPE_BUMPS bumps or
@@ -121,11 +152,12 @@ class RollPlanner:
                               f"{self.config.spacing_m:g} m and {cells} grid cells; the limits are {MAX_SLOPE_BUMPS} "
                               f"and {MAX_SLOPE_GRID_CELLS}")
 
-    def observe(self, situation: list, swing_radps: float, yaw_deg: float, putt: PuttPath) -> None:
-        """Add one putt's path to the model."""
+    def observe(self, situation: list, swing_radps: float, yaw_deg: float, putt: PuttPath,
+                guess: HillGuess | None = None) -> None:
+        """Add one putt's path to the model; `guess`, of a green not putted on yet, is the model's prior mean."""
         path, times_s = np.asarray(putt.xy_m, float), np.asarray(putt.times_s, float)
         if situation != self.situation:
-            self._start(situation, path[0], putt.hole_xy_m, putt.stimp_ft)
+            self._start(situation, path[0], putt.hole_xy_m, putt.stimp_ft, guess)
         kinematics = path_kinematics(times_s, path, putt.quats_wxyz, putt.hole_xy_m, ball_radius_m=putt.ball_radius_m)
         if kinematics.skid_end is None:
             return
@@ -138,12 +170,15 @@ class RollPlanner:
         self.launches.add(Launch(swing_radps, yaw_deg, float(np.hypot(*offset)),
                                  float(wrap_deg(bearing_deg(offset) - yaw_deg)), float(np.hypot(*velocity)),
                                  float(wrap_deg(bearing_deg(velocity) - yaw_deg))))
+        self.launches_here += 1
 
     def modelled_misses(self, log_swing, yaw) -> tuple[np.ndarray, np.ndarray]:
         """The modelled hole approach (strength, side), in metres, of the commands (log swing, yaw)
-        (arrays of one shape): the launch map's launches rolled on the fitted slope field."""
+        (arrays of one shape): the launch map's launches (this green's, once it has some) rolled on
+        the fitted slope field."""
         start, hole, _ = self.frame
-        positions, velocities = self.launches.predict(np.exp(log_swing), yaw, start)
+        launches = self.launches.latest(self.launches_here) if self.launches_here else self.launches
+        positions, velocities = launches.predict(np.exp(log_swing), yaw, start)
         return modelled_approach(self.field, positions, velocities, start_xy=start, hole_xy=hole,
                                aim_past_hole_m=self.aim_past_hole_m, step_s=self.config.step_s,
                                max_time_s=self.config.max_time_s)
@@ -246,27 +281,21 @@ class RollPlanner:
         return math.exp(best[0]), best[1]
 
     def first_putt(self, situation: list, swing_radps: float, yaw_deg: float, *, start_xy, hole_xy, stimp_ft: float,
-                   hill_height_m: float, hill_right_m: float) -> tuple[float, float] | None:
-        """The first putt on a green with no path yet, planned with the launches of earlier greens
-        on a guess of it (HillPrior.from_rise): the round hill, halfway along the line and
-        `hill_right_m` to its right, whose rise above the start-hole baseline is the observed
-        `hill_height_m` (s3). None on a green already putted on, or before any launch."""
+                   guess: HillGuess) -> tuple[float, float] | None:
+        """The first putt on a green with no path yet, planned with the putter's calibration and the
+        launches of earlier greens on the guessed green (`_hill_prior`). None on a green already
+        putted on, or without any launch."""
         if situation == self.situation or not self.launches.launches:
             return None
         start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)
-        line = hole - start
-        right = np.array([line[1], -line[0]]) / np.hypot(*line)
-        margin = self.config.margin_m
-        prior = HillPrior.from_rise(np.minimum(start, hole) - margin, np.maximum(start, hole) + margin,
-                                    start_m=start, hole_m=hole, rise_m=hill_height_m,
-                                    centre_m=start + 0.5 * line + hill_right_m * right, sigma_m=PRIOR_SIGMA_M,
-                                    decel_mps2=stimp_decel_mps2(stimp_ft))
-        kept = self.frame, self.field
-        self.frame, self.field = (start.tolist(), hole.tolist(), float(stimp_ft)), prior
+        self._check_model_size(np.abs(hole - start) + 2 * self.config.margin_m)  # this green's model, refused early
+        kept = self.frame, self.field, self.launches_here
+        self.frame, self.field = (start.tolist(), hole.tolist(), float(stimp_ft)), self._hill_prior(start, hole, stimp_ft, guess)
+        self.launches_here = 0
         try:
             best, cost = self._refined_search((math.log(swing_radps), yaw_deg), Target(np.zeros(2)))
         finally:
-            self.frame, self.field = kept
+            self.frame, self.field, self.launches_here = kept
         return None if cost > self.config.accept_cost else (math.exp(best[0]), best[1])
 
     def _hold(self, origin):
@@ -282,21 +311,27 @@ class RollPlanner:
         """JSON-ready values plus the slope fit's normal equations as arrays (persistence format)."""
         field = self.field.state() if self.field is not None else {"normal": np.zeros((0, 0)), "rhs": np.zeros(0),
                                                                       "samples": 0}
-        return {"situation": self.situation, "frame": self.frame, "launches": self.launches.state(),
+        return {"situation": self.situation, "frame": self.frame,
+                "guess": None if self.guess is None else dataclasses.astuple(self.guess),
+                "launches": self.launches.state(), "launches_here": self.launches_here,
                 "passes": self.passes, "samples": field["samples"], "normal": field["normal"], "rhs": field["rhs"]}
 
     def load_state(self, state: dict) -> None:
         """`state` from `state()`; one that does not fit raises ValueError."""
         persistence.check_json("planner", state, {
             "situation": Nullable([float]), "frame": Nullable(((float, float), (float, float), float)),
-            "launches": [(float,) * len(dataclasses.fields(Launch))], "passes": [[float]], "samples": int,
-            "normal": object, "rhs": object})
-        self.situation, self.frame, self.field = None, None, None
+            "guess": Nullable((float, float)), "launches": [(float,) * len(dataclasses.fields(Launch))],
+            "launches_here": int, "passes": [[float]], "samples": int, "normal": object, "rhs": object},
+            optional=("guess", "launches_here"))  # a planner saved before either: no guess, no launch on its green
+        self.situation, self.frame, self.field, self.guess = None, None, None, None
         self.launches = LaunchMap()
+        self.launches.load_state(state["launches"])  # the putter's: its calibration, and what earlier greens showed
+        self.launches_here = 0
         if state["frame"] is not None:
             start, hole, stimp = state["frame"]
-            self._start(state["situation"], start, hole, stimp)
-            self.launches.load_state(state["launches"])
+            guess = state.get("guess")
+            self._start(state["situation"], start, hole, stimp, None if guess is None else HillGuess(*guess))
+            self.launches_here = min(max(state.get("launches_here", 0), 0), len(self.launches.launches))
             n = len(self.field.rhs)
             if np.shape(state["normal"]) != (n, n) or np.shape(state["rhs"]) != (n,):
                 raise ValueError(f"planner: the slope fit's normal equations must have shapes {(n, n)} and {(n,)}, "

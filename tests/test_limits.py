@@ -227,6 +227,27 @@ def test_a_planner_past_its_work_limits_is_refused(tmp_path, line, field):
         presets.load_preset(preset_file(tmp_path, text))
 
 
+@pytest.mark.parametrize("launches, problem", [
+    ("[[2.0, 0.4, 0.0, 1.8]]", "expected 5 numbers"),
+    ("[[2.0, 0.4, 0.0, -1.8, 0.0]]", "speed_mps > 0"),
+    ("[" + "[2.0, 0.4, 0.0, 1.8, 0.0], " * (presets.MAX_PUTTER_LAUNCHES + 1) + "]", "at most"),
+])
+def test_a_bad_putter_calibration_is_refused_with_its_field(capsys, tmp_path, launches, problem):
+    text, rows = bundled_preset_text("tuned").splitlines(), []
+    skipping = False
+    for row in text:
+        if row.startswith("putter_launches = ["):
+            rows.append(f"putter_launches = {launches}")
+            skipping = True
+        elif skipping:
+            skipping = row != "]"
+        else:
+            rows.append(row)
+    code, out, err = run(capsys, *TRAIN_ONE_PUTT, "--preset", preset_file(tmp_path, "\n".join(rows)),
+                         "--out", tmp_path / "r")
+    assert_one_line_error(code, out, err, "p.toml", "planner.putter_launches", problem)
+
+
 def test_a_planner_slope_model_past_its_limit_is_refused_before_allocating(capsys, tmp_path):
     text = bundled_preset_text("tuned").replace("spacing_m = 0.4 ", "spacing_m = 0.01 ")
     code, out, err = run(capsys, *TRAIN_ONE_PUTT, "--preset", preset_file(tmp_path, text), "--out", tmp_path / "r")

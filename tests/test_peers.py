@@ -60,7 +60,7 @@ def test_every_peer_starts_from_the_prior_command_or_around_it():
     budget = PuttBudget(PuttSimulator(flat_green(**EASY)), load_preset("tuned"), max_putts=1)
     length = np.hypot(2.3 - 2.5, 2.5 - 1.0)
     assert budget.putt_length_m == pytest.approx(length)
-    assert budget.prior == pytest.approx((0.2 * length + 0.75, np.degrees(np.arctan2(1.5, -0.2))))
+    assert budget.prior == pytest.approx((0.2455 * length + 1.2336, np.degrees(np.arctan2(1.5, -0.2))))  # tuned.toml
 
 
 @pytest.mark.parametrize("name", PEERS)

@@ -69,6 +69,29 @@ def test_a_plane_slope_is_recovered_from_one_path():
     np.testing.assert_allclose(field.gradient(on_path), np.tile(gradient, (len(on_path), 1)), atol=0.02)
 
 
+def test_the_slope_model_keeps_its_guess_where_no_path_has_been():
+    """A path rolled on the guessed hill itself: the fit around the guess (its base) leaves the guess
+    alone, so 1.2 m across the hill from the path, where no sample is, the model still has the
+    hill's slope; the same path fitted without a guess says nothing there (a flat extrapolation)."""
+    guess = HillPrior((-1.0, -1.0), (4.0, 6.0), height_m=0.1, centre_m=(1.6, 2.5), sigma_m=1.0, decel_mps2=0.5)
+    times, path, quats = rolled_path((1.0, 0.0), (0.0, 2.2), lambda p: guess.gradient(p[None])[0], 0.5,
+                                     skid_s=0.15)
+    kinematics = path_kinematics(times, path, quats, hole_xy=(9.0, 9.0), ball_radius_m=RADIUS_M)
+    settings = dict(spacing_m=0.4, ridge=1e-2, smoothing=1.0, decel_prior_mps2=0.5, decel_prior_weight=10.0)
+    fields = {"guessed": SlopeField((-1.0, -1.0), (4.0, 6.0), base=guess, **settings),
+              "none": SlopeField((-1.0, -1.0), (4.0, 6.0), **settings)}
+    across = np.array([[2.2, 2.5], [2.2, 3.0]])  # beyond the hill's top, 1.2 m right of the path
+    slope = guess.gradient(across)
+    assert np.all(np.hypot(*slope.T) > 0.2)  # 0.1 m over 1 m: a real slope there
+    for field in fields.values():
+        field.add(kinematics)
+        field.solve()
+        np.testing.assert_allclose(field.gradient(kinematics.positions_m[::20]),
+                                   guess.gradient(kinematics.positions_m[::20]), atol=0.05)
+    np.testing.assert_allclose(fields["guessed"].gradient(across), slope, atol=0.02)
+    assert np.all(np.hypot(*(fields["none"].gradient(across) - slope).T) > 0.1)
+
+
 def test_skid_samples_are_left_out_of_the_fit():
     times, path, quats = rolled_path((1.0, 1.0), (0.0, 2.0), lambda p: np.zeros(2), 0.5, skid_s=0.3)
     kinematics = path_kinematics(times, path, quats, hole_xy=(9.0, 9.0), ball_radius_m=RADIUS_M)
@@ -202,12 +225,60 @@ def test_hill_prior_from_rise_recovers_the_hill_that_observe_measured():
     assert prior.height / G_ROLL == pytest.approx(height_m, rel=0.1)
 
 
-def test_no_first_putt_plan_without_launches_or_on_a_green_already_putted(planner):
-    geometry = dict(start_xy=(0.0, 0.0), hole_xy=(0.0, 3.0), stimp_ft=10.0, hill_height_m=0.0, hill_right_m=0.0)
+def test_no_first_putt_plan_without_launches_or_on_a_green_already_putted():
+    import dataclasses
+
+    from controllers.presets import load_preset
+    from controllers.roll_planner import HillGuess, RollPlanner
+
+    uncalibrated = dataclasses.replace(load_preset("tuned").planner, putter_launches=())
+    planner = RollPlanner(uncalibrated, swing_limits=(0.1, 10.0), yaw_limits=(-45.0, 225.0), aim_past_hole_m=0.4)
+    geometry = dict(start_xy=(0.0, 0.0), hole_xy=(0.0, 3.0), stimp_ft=10.0, guess=HillGuess(0.0, 0.0))
     assert planner.first_putt([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0, **geometry) is None  # no launch yet
     planner.launches.add(Launch(2.0, 90.0, 0.2, 0.0, 1.2, 0.0))
     planner.situation = [30.0, 0.5, 0.0, 90.0, 0.0]
     assert planner.first_putt([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0, **geometry) is None  # putted on
+
+
+def test_the_launch_map_starts_from_the_putter_calibration_and_this_green_s_launches_replace_it(planner):
+    """tuned's planner starts with the flat green's 4 calibration launches; a putt on this green whose
+    skid ends slower than the calibration says (0.9 against 1.83 m/s at 2 rad/s: a strike uphill) is
+    then the only launch the model rolls, and the calibration is kept for the next green."""
+    from controllers.roll_planner import PuttPath
+
+    assert len(planner.launches.launches) == 4 and planner.launches_here == 0
+    calibrated_speed = planner.launches.predict(np.array([2.0]), np.array([90.0]), (0.0, 0.0))[1]
+    assert np.hypot(*calibrated_speed[0]) == pytest.approx(1.83, abs=0.01)
+    times, path, quats = rolled_path((0.0, 0.0), (0.0, 1.2), lambda p: np.zeros(2), 0.5, skid_s=0.1)
+    planner.observe([30.0, 0.5, 0.0, 90.0, 0.0], 2.0, 90.0,
+                    PuttPath(times, path, quats, (0.0, 3.0), 10.0, RADIUS_M))
+    assert len(planner.launches.launches) == 5 and planner.launches_here == 1
+    here = planner.launches.latest(1)
+    assert here.launches == planner.launches.launches[-1:]
+    launch_speed = np.hypot(*here.predict(np.array([2.0]), np.array([90.0]), (0.0, 0.0))[1][0])
+    assert launch_speed < 0.9
+    modelled = planner.modelled_misses(np.array([math.log(2.0)]), np.array([90.0]))
+    expected = modelled_approach(planner.field, *here.predict(np.array([2.0]), np.array([90.0]), (0.0, 0.0)),
+                                 start_xy=(0.0, 0.0), hole_xy=(0.0, 3.0), aim_past_hole_m=0.4,
+                                 step_s=planner.config.step_s, max_time_s=planner.config.max_time_s)
+    np.testing.assert_array_equal(np.ravel(modelled), np.ravel(expected))
+
+
+def test_a_planner_state_saved_without_a_guess_or_this_green_s_launches_still_loads(planner):
+    """The state of a planner saved before the guess and the green's own launches were kept: no
+    guess (the model fits around nothing) and no launch counted as this green's."""
+    from controllers.roll_planner import HillGuess, PuttPath
+
+    times, path, quats = rolled_path((0.0, 0.0), (0.0, 1.5), lambda p: np.zeros(2), 0.5, skid_s=0.1)
+    planner.observe([30.0, 0.5, 0.02, 90.0, 0.3], 2.0, 90.0, PuttPath(times, path, quats, (0.0, 3.0), 10.0, RADIUS_M),
+                    guess=HillGuess(0.02, 0.3))
+    state = planner.state()
+    assert state["guess"] == (0.02, 0.3) and state["launches_here"] == 1
+    planner.load_state(state)
+    assert planner.guess == HillGuess(0.02, 0.3) and planner.field.base is not None and planner.launches_here == 1
+    old = {key: value for key, value in state.items() if key not in ("guess", "launches_here")}
+    planner.load_state(old)
+    assert planner.guess is None and planner.field.base is None and planner.launches_here == 0
 
 
 def test_with_no_slow_pass_the_planner_plans_a_fast_centred_one(monkeypatch):

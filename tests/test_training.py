@@ -148,12 +148,14 @@ def test_experiment_records_one_rrd_per_run(tmp_path):
         assert recorded and all(p % 5 == 0 or p == int(row["first_episode_putts"]) - 1 for p in recorded)
 
 
-def test_nelder_mead_baseline_holes_a_short_straight_putt():
+def test_nelder_mead_baseline_holes_a_straight_putt_on_slow_grass():
+    """The prior (the flat practice green's rule, stimp 10) leaves a 3.5 m putt on stimp 7 short; Nelder-Mead
+    from it holes within the budget, and a budget of one putt is that prior's miss."""
     from putter.lab.peers import play_peer
     from putter.world.sim import PuttSimulator
 
     def play(max_putts):
-        return play_peer("nelder_mead", PuttSimulator(flat_green(hole_m=(2.3, 2.5))), load_preset("tuned"),
+        return play_peer("nelder_mead", PuttSimulator(flat_green(hole_m=(2.3, 4.5), stimp_ft=7.0)), load_preset("tuned"),
                          max_putts=max_putts, rng=np.random.default_rng(0))
 
     putts, holed = play(60)
@@ -211,9 +213,12 @@ def test_tuned_planner_holes_crested_hills_that_the_per_part_correction_circles(
 
 def test_tuned_plans_its_first_putt_on_a_new_green_with_the_launches_of_the_last():
     """The launch map learned on one flat green carries over: on another (longer, another bearing
-    and grass speed) tuned's first putt is planned on the guess made from the observed states
-    (here: flat, stimp 8 from s2) and holes; the ANFIS alone, trained on one putt length, does not."""
+    and grass speed) the first putt of tuned without its putter calibration is planned on the guess
+    made from the observed states (here: flat, stimp 8 from s2) and holes."""
+    import dataclasses
+
     preset = load_preset("tuned")
+    preset = dataclasses.replace(preset, planner=dataclasses.replace(preset.planner, putter_launches=()))
     first = flat_green(start_m=(2.5, 1.0), hole_m=(2.5, 3.0), stimp_ft=10.0)
     second = flat_green(start_m=(1.5, 1.0), hole_m=(3.0, 4.0), stimp_ft=8.0, name="test_flat_2")
     env = make_env(first, preset, max_putts=15)
