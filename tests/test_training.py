@@ -219,11 +219,12 @@ def test_tuned_plans_its_first_putt_on_a_new_green_with_the_launches_of_the_last
 
     preset = load_preset("tuned")
     preset = dataclasses.replace(preset, planner=dataclasses.replace(preset.planner, putter_launches=()))
-    first = flat_green(start_m=(2.5, 1.0), hole_m=(2.5, 3.0), stimp_ft=10.0)
+    first = flat_green(start_m=(2.5, 1.0), hole_m=(2.5, 4.0), stimp_ft=7.0)  # the prior's putt falls short
     second = flat_green(start_m=(1.5, 1.0), hole_m=(3.0, 4.0), stimp_ft=8.0, name="test_flat_2")
     env = make_env(first, preset, max_putts=15)
     agent = make_agent(preset, env.simulator, 0)
-    assert run_training(env, agent, episodes=1).holed_per_episode[0]
+    first_result = run_training(env, agent, episodes=1)
+    assert first_result.holed_per_episode[0] and first_result.first_episode_putts > 1
     result = run_training(make_env(second, preset, max_putts=15), agent, episodes=1)
     assert result.first_episode_putts == 1
 
