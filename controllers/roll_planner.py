@@ -349,10 +349,12 @@ def holds(passed) -> bool:
 
 def held_command(passes, origin, *, model_slope, yaw_limits) -> tuple[float, float] | None:
     """After the last of `passes` ([log swing, yaw, strength, side, speed] per putt), made with
-    `origin` (log swing, yaw), when it `holds`: the same swing, re-aimed so that the line
-    side = a + b yaw through the held passes at this swing goes through the hole, within
-    HOLD_STEP_DEG and `yaw_limits`. b is `model_slope()` (m per degree of yaw, the model's) unless
-    the passes spread over HOLD_SPREAD_DEG of yaw and agree with its sign. The swing is nudged up
+    `origin` (log swing, yaw), when it `holds`: the same swing, re-aimed from the held pass at this
+    swing nearest the hole along the side's slope b, within HOLD_STEP_DEG and `yaw_limits`. b is
+    `model_slope()` (m per degree of yaw, the model's) unless the held passes spread over
+    HOLD_SPREAD_DEG of yaw and agree with its sign: then it is the slope of the line through them.
+    From their centroid, a line that does not quite fit near the hole re-aims each putt by less than
+    the last, and the passes creep towards the hole a centimetre a putt. The swing is nudged up
     by HOLD_BUMP after HOLD_TRIES held putts at it, or when the last one, re-aimed, fell short.
     Returns (swing rad/s, yaw deg), or None when the last putt does not hold."""
     last = passes[-1]
@@ -372,7 +374,8 @@ def held_command(passes, origin, *, model_slope, yaw_limits) -> tuple[float, flo
             slope = measured
     if abs(slope) < 1e-6:
         return None
-    yaw = yaws.mean() - sides.mean() / slope
+    nearest = int(np.argmin(np.abs(sides)))
+    yaw = yaws[nearest] - sides[nearest] / slope
     yaw = float(np.clip(np.clip(yaw, origin[1] - HOLD_STEP_DEG, origin[1] + HOLD_STEP_DEG), *yaw_limits))
     if swing == origin[0] and abs(yaw - origin[1]) < 1e-4:
         return None

@@ -164,8 +164,23 @@ def test_a_held_pass_keeps_its_swing_and_re_aims_on_the_models_slope():
 def test_held_passes_at_one_swing_measure_the_slope_when_it_agrees_in_sign():
     passes = [[0.8, 100.0, 1.0, 0.1, 1.3], [0.8, 100.2, 1.0, -0.3, 1.3]]  # -2 m/deg
     assert held(passes, (0.8, 100.2))[1] == pytest.approx(100.1 - (-0.1) / -2.0)
-    passes[1][3] = 0.3  # +1 m/deg, against the model: its -0.5 is kept
-    assert held(passes, (0.8, 100.2))[1] == pytest.approx(100.1 - 0.2 / -0.5)
+    passes[1][3] = 0.3  # +1 m/deg, against the model: its -0.5 is kept, from the pass nearest the hole
+    passes.append([0.8, 100.1, 1.0, 0.2, 1.3])
+    assert held(passes, (0.8, 100.1))[1] == pytest.approx(100.0 - 0.1 / -0.5)
+
+
+def test_a_held_pass_is_re_aimed_from_the_pass_nearest_the_hole():
+    """Seed 506's held passes at 1.4 m/s (0.29 m hill): two wide ones, then three creeping towards the
+    hole. The line through all of them (-1.19 m/deg) does not quite fit near the hole: from the
+    passes' centroid it re-aims to 93.475, 0.005 deg past the last (each pass there pulls the centroid
+    back, and the next four putts crept 6, 4, 3, 2 cm off the centre); from the nearest pass it
+    re-aims 0.03 deg on, to where that pass's side of 4 cm is gone."""
+    yaws, sides = [92.89, 93.79, 93.43, 93.45, 93.47], [0.66, -0.44, 0.09, 0.06, 0.04]
+    passes = [[0.8, yaw, 1.5, side, 1.4] for yaw, side in zip(yaws, sides)]
+    slope = np.polyfit(yaws, sides, 1)[0]
+    assert slope == pytest.approx(-1.195, abs=1e-3)
+    assert np.mean(yaws) - np.mean(sides) / slope == pytest.approx(93.475, abs=1e-3)  # the centroid's re-aim
+    assert held(passes, (0.8, 93.47))[1] == pytest.approx(93.47 - 0.04 / slope) == pytest.approx(93.5035, abs=1e-4)
 
 
 def test_a_held_swing_that_falls_short_is_nudged_up():
