@@ -7,6 +7,7 @@
 set -euo pipefail
 workers="${1:-2}"
 run() { echo "== putter experiment $*" >&2; /usr/bin/time -f "   wall %e s" putter experiment "$@" --workers "$workers"; }
+python scripts/calibrate_putter.py  # prints tuned's putter calibration (tests/test_putter_calibration.py: the preset holds it)
 run table5 --runs 500 --out runs/table5
 run generalize --runs 200 --out runs/generalize
 run generalize --preset general --runs 200 --out runs/generalize_general
