@@ -30,5 +30,5 @@ python scripts/oracle_maps.py runs/oracle --seeds 19,0,2 --points 31 --swing-spa
 drl() { python scripts/deep_rl_peer.py --putts-per-green 5 --net-arch 64,64 --seed 0 "$@"; }
 drl --budget-multiple 1 --out runs/sac_x1
 drl --budget-multiple 50 --out runs/sac_x50
-drl --algo ppo --learning-rate 0.0003 --batch-size 36 --budget-multiple 1 --out runs/ppo_x1
-drl --algo ppo --learning-rate 0.0003 --batch-size 36 --budget-multiple 50 --out runs/ppo_x50
+drl --algo ppo --learning-rate 0.0003 --batch-size 32 --budget-multiple 1 --out runs/ppo_x1
+drl --algo ppo --learning-rate 0.0003 --batch-size 32 --budget-multiple 50 --out runs/ppo_x50
