@@ -38,8 +38,8 @@ def test_agent_holes_out_on_single_hill_within_the_thesis_budget(tmp_path):
 
 @pytest.mark.parametrize("name, green, max_putts", [
     ("thesis_2x2_3words", flat_green(start_m=(2.5, 1.0), hole_m=(2.0, 3.5)), 60),
-    # tuned's planner mid-search: its slope model and launch map carry over (3 putts do not hole here)
-    ("tuned", random_green_for(2), 3),
+    # tuned's planner mid-search: its slope model and launch map carry over (3 putts do not hole here: 7 do)
+    ("tuned", random_green_for(196), 3),
 ])
 def test_save_load_continue_gives_the_same_decisions_as_uninterrupted_training(tmp_path, name, green, max_putts):
     preset = load_preset(name)
@@ -200,7 +200,7 @@ def test_tour_make_rates_are_broadies_and_each_bin_gets_its_own_putt_lengths():
 def test_tuned_planner_holes_crested_hills_that_the_per_part_correction_circles(seed):
     """Three greens with a crested 0.2-0.27 m hill, where the bracketed per-part correction alone
     (tuned without its planner) takes 42, 32 and more than 200 putts: a swing that stops short of the
-    crest and one a few percent faster that runs past. Tuned's planner holes them in 5, 3 and 20 (this
+    crest and one a few percent faster that runs past. Tuned's planner holes them in 4, 5 and 4 (this
     machine; on seed 198's ridge the pass moves by decimetres for a tiny change of swing, and the
     planner holds the swing of a close pass while it re-aims). The count is one chaotic draw, so
     the test asks only for the hole within 30 putts."""
