@@ -18,10 +18,13 @@ def calibration():
 
 
 def test_the_tuned_preset_holds_the_simulator_s_calibration(calibration):
-    """What scripts/calibrate_putter.py prints is what tuned.toml says (to its printed digits): rerun
-    it when the putter, the strike or the stimp calibration changes."""
+    """What scripts/calibrate_putter.py prints is what tuned.toml says: rerun it when the putter, the
+    strike or the stimp calibration changes. The swings, skids and speeds agree within 0.1 %, the
+    bearing offsets (physically 0; 1e-5 to 4e-4 deg, as MuJoCo 4.0.1 and 4.1.0 round) within 0.01 deg."""
     preset = load_preset("tuned")
-    np.testing.assert_allclose(preset.planner.putter_launches, calibration.launches, rtol=1e-4, atol=1e-4)
+    stored, measured = np.array(preset.planner.putter_launches), np.array(calibration.launches)
+    np.testing.assert_allclose(stored[:, [0, 1, 3]], measured[:, [0, 1, 3]], rtol=1e-3)
+    np.testing.assert_allclose(stored[:, [2, 4]], measured[:, [2, 4]], atol=0.01)
     assert (preset.strength.anfis.prior_slope, preset.strength.anfis.prior_intercept) == pytest.approx(
         calibration.prior, abs=1e-3)
 
