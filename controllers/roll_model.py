@@ -7,8 +7,8 @@ written out: on a smooth surface a ball that rolls without slipping obeys
     a = -∇H(p) - c v/|v|                                    (H = 5/7 g h for a solid ball)
 
 with c the rolling resistance's deceleration (the stimpmeter's c = v0² / 2d). `SlopeField` fits
-H as a sum of Gaussian bumps by ridge least squares on the accelerations along the paths (linear
-in the bumps' weights and c). `LaunchMap` learns where the ball is, and how fast, when its skid
+H as a guess of the green (`HillPrior`) plus a sum of Gaussian bumps, by ridge least squares on the
+accelerations along the paths (linear in the bumps' weights and c). `LaunchMap` learns where the ball is, and how fast, when its skid
 after the strike ends, as a function of the swing and yaw commands. `RollPlanner`
 (controllers.roll_planner) rolls a grid of candidate commands through the fitted model at once,
 and picks the one whose modelled pass by the hole (`hole_approach`) is the goal's. Nothing here
