@@ -273,3 +273,20 @@ def test_training_feeds_the_agent_one_feedback_per_putt(max_putts, putts, holed)
             assert feedback.rewards["strength"] < 0 and feedback.rest_along_m < feedback.putt_length_m
     for seen, feedback in zip(agent.states_seen[1:], agent.feedbacks):
         np.testing.assert_array_equal(seen, feedback.states)
+
+
+def test_tuned_fits_each_green_around_the_hill_its_states_give():
+    """The first path on a green starts a slope model whose base is the hill guessed from that
+    green's s3 and s5 (in metres), and this green's launch then replaces the putter's calibration."""
+    from controllers.putting_agent import hill_guess
+    from controllers.roll_planner import HillGuess
+
+    preset = load_preset("tuned")
+    env = make_env(random_green_for(196), preset, max_putts=1)
+    agent = make_agent(preset, env.simulator, 0)
+    states = env.reset().observation["states"]
+    assert hill_guess(states) == HillGuess(rise_m=float(states[2]), right_m=float(states[4]))
+    assert states[2] > 0.05 and agent.planner.launches_here == 0
+    run_training(env, agent, episodes=1)
+    assert agent.planner.guess == hill_guess(states) and agent.planner.field.base is not None
+    assert agent.planner.launches_here == 1 and len(agent.planner.launches.launches) == 5
