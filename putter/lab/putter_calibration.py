@@ -16,9 +16,9 @@ import dataclasses
 import numpy as np
 
 from controllers.presets import PlannerConfig
-from controllers.roll_planner import PuttPath, RollPlanner
+from controllers.roll_planner import RollPlanner
+from putter.task.putting_task import putt_path
 from putter.world.greens import load_green, resolve_green
-from putter.world.rules import BALL_RADIUS_M
 from putter.world.sim import PuttSimulator
 
 CALIBRATION_SWINGS_RADPS = (1.6, 2.0, 2.4, 2.8)  # the random greens' putts of 2.7-6.5 m need 1.9-2.9 rad/s here
@@ -48,19 +48,16 @@ def calibrate_putter(planner: PlannerConfig, *, aim_past_hole_m: float) -> Putte
     reader = RollPlanner(dataclasses.replace(planner, putter_launches=()), swing_limits=simulator.swing_limits_radps,
                          yaw_limits=simulator.direction_limits_deg, aim_past_hole_m=aim_past_hole_m)
     for swing in CALIBRATION_SWINGS_RADPS:
-        result = simulator.putt(swing, yaw_deg)
-        reader.observe([0.0], swing, yaw_deg, PuttPath(result.times_s, result.ball_positions_m[:, :2],
-                                                       result.ball_quats_wxyz, green.hole_m, green.stimp_ft,
-                                                       BALL_RADIUS_M))
+        reader.observe([0.0], swing, yaw_deg, putt_path(simulator.putt(swing, yaw_deg), green))
     if len(reader.launches.launches) != len(CALIBRATION_SWINGS_RADPS):
         raise RuntimeError("a calibration putt's skid never ended on the flat green")
     launches = tuple((launch.swing_radps, launch.distance_m, launch.position_offset_deg, launch.speed_mps,
                       launch.velocity_offset_deg) for launch in reader.launches.launches)
-    rests = [(swing, simulator.putt(swing, yaw_deg)) for swing in ROLL_SWINGS_RADPS]
-    if any(result.stop_reason.value != "at_rest" for _, result in rests):
+    rests = [simulator.putt(swing, yaw_deg) for swing in ROLL_SWINGS_RADPS]
+    if any(result.stop_reason.value != "at_rest" for result in rests):
         raise RuntimeError("a flat-green roll of the calibration left the green")
     swings = np.asarray(ROLL_SWINGS_RADPS)
-    rolls_m = np.array([np.hypot(*(result.final_position_m[:2] - start)) for _, result in rests])
+    rolls_m = np.array([np.hypot(*(result.final_position_m[:2] - start)) for result in rests])
     k = float(rolls_m @ swings**2 / (swings**4).sum())
     ends = np.asarray(PRIOR_LENGTHS_M)
     swing_at_ends = np.sqrt((ends + aim_past_hole_m) / k)

@@ -47,6 +47,12 @@ def total_reward(rewards: dict[str, float]) -> float:
     return float(sum(rewards[part] for part in REWARD_PARTS))
 
 
+def putt_path(result: PuttResult, green) -> PuttPath:
+    """What the agent's planner reads of a putt on `green` (controllers.roll_planner.PuttPath)."""
+    return PuttPath(result.times_s, result.ball_positions_m[:, :2], result.ball_quats_wxyz, green.hole_m,
+                    green.stimp_ft, BALL_RADIUS_M)
+
+
 @dataclasses.dataclass(frozen=True)
 class PuttStep:
     """One putt: what the simulator played, what it tells the learner, and whether it ends the episode."""
@@ -100,8 +106,7 @@ class PuttTask:
         length_m = self.putt_length_m
         rewards = part_rewards(result.stop_reason.value, result.miss_distance_m, result.miss_bearing_deg,
                                length_m, self.reward_shape)
-        path = PuttPath(result.times_s, result.ball_positions_m[:, :2], result.ball_quats_wxyz, self.green.hole_m,
-                        self.green.stimp_ft, BALL_RADIUS_M)
+        path = putt_path(result, self.green)
         return PuttFeedback(states=self.states, rewards=rewards, stop_reason=result.stop_reason.value,
                             putt_length_m=length_m, rest_along_m=length_m + result.miss_distance_m,
                             rest_bearing_miss_deg=result.miss_bearing_deg,
