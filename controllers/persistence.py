@@ -231,8 +231,10 @@ def check_preset(path, recorded, preset: dict, *, ignore=("source",)) -> None:
 def first_difference(there, here, *, ignore=(), name=""):
     """The first (dotted name, there, here) where two JSON values differ, or None. Dicts are
     compared key by key ("format", "kind" and "name" first, then sorted): a key that one side lacks
-    differs, its value there ABSENT; the dotted names in `ignore` are not compared."""
-    if name in ignore:
+    differs, its value there ABSENT, unless the other side's value is null (an optional table, such as a
+    preset's [perception], that was added since and is not used); the dotted names in `ignore` are not
+    compared."""
+    if name in ignore or (there is ABSENT and here is None) or (here is ABSENT and there is None):
         return None
     if isinstance(there, dict) and isinstance(here, dict):
         first = {"format": 0, "kind": 1, "name": 2}

@@ -14,6 +14,7 @@ missing keys and wrong types are errors that name the file and the field.
                  prior_slope, prior_intercept, covariance_reset, context, context_ranges, context_words
     [planner]    (absent: none) spacing_m, ridge, smoothing, decel_prior_weight, margin_m, step_s, max_time_s, swing_span,
                  yaw_span_deg, coarse_points, fine_points, accept_cost, bias_correction, putter_launches
+    [perception] (absent: the five states alone; needs a [planner]) cell_m, noise_m, smoothing_m
 """
 
 from __future__ import annotations
@@ -35,6 +36,9 @@ MAX_ANFIS_RULES = 256
 MAX_PLANNER_CANDIDATES = 10_000  # putts modelled per candidate grid (the tuned preset: 357 and 81)
 MAX_PLANNER_STEPS = 10_000  # time steps of one modelled roll, max_time_s / step_s (tuned: 600)
 MAX_PUTTER_LAUNCHES = 64  # rows of a planner's putter calibration (tuned: 4)
+# The finest survey cell: on the largest green (40 x 10 m, putter.world.greens.MAX_SIDE_M) its map is
+# 4001 x 1001 heights, 32 MB, and its gradient grid twice that.
+MIN_SURVEY_CELL_M = 0.01
 PARTS = ("strength", "direction")
 SINGLETON_MODES = ("absolute", "relative")
 CORRECTIONS = ("proportional", "secant", "bracketed")
@@ -166,6 +170,17 @@ class PlannerConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class PerceptionConfig:
+    """Beyond the five states: the green surveyed by a depth camera before the first putt on it
+    (putter.task.perception), a map of heights every `cell_m` with Gaussian noise of `noise_m` per
+    cell, which the planner smooths over `smoothing_m` and plans on (controllers.elevation_map)."""
+
+    cell_m: float = _within(MIN_SURVEY_CELL_M, 1.0)
+    noise_m: float = _within(0.0, 0.05)
+    smoothing_m: float = _within(0.0, 2.0)
+
+
+@dataclasses.dataclass(frozen=True)
 class Preset:
     name: str
     description: str
@@ -174,6 +189,7 @@ class Preset:
     strength: PartConfig
     direction: PartConfig
     planner: PlannerConfig | None = None
+    perception: PerceptionConfig | None = None
     source: str = ""
 
     def to_dict(self) -> dict:
@@ -309,7 +325,7 @@ def load_preset(name_or_path: str | Path) -> Preset:
     planner = table_of(PlannerConfig, {"coarse_points": counts, "fine_points": counts, "putter_launches": launches})
     preset = _take(table, Preset, where, "",
                    {"fql": table_of(FQLConfig), "reward": table_of(RewardShape, all_required=True), "strength": part,
-                    "direction": part, "planner": planner})
+                    "direction": part, "planner": planner, "perception": table_of(PerceptionConfig)})
     if any(not value > 0 for value in preset.strength.singletons):  # multipliers, or swing speeds
         raise PresetError(f"{where}: strength.singletons: must all be > 0, got {list(preset.strength.singletons)}")
     for name in PARTS:
@@ -325,6 +341,8 @@ def load_preset(name_or_path: str | Path) -> Preset:
                               f"(RLS's covariance alone would take {_covariance_bytes(a) / 2**30:.3g} GiB)")
     if preset.planner is not None:
         _check_planner_work(preset.planner, where)
+    elif preset.perception is not None:
+        raise PresetError(f"{where}: perception: needs a [planner], which is what plans on the map")
     return dataclasses.replace(preset, source=where)
 
 

@@ -25,7 +25,9 @@ The miss is read where the ball stopped or from its path (preset `miss_from`, se
 With a `[planner]` in the preset (beyond the thesis, controllers.roll_planner), the desired
 (swing, yaw) of both parts is planned on a slope model fitted from the ball paths seen so far,
 and the per-part correction is the fallback when the planner has nothing good; on a new green
-it plans the first putt's commands too (RollPlanner.first_putt).
+it plans the first putt's commands too (RollPlanner.first_putt). With a `[perception]` too, the
+green's guess is a depth camera's elevation map (`perceive`, controllers.elevation_map), not the
+hill the five states give.
 The ANFIS works in normalised units: its input is the decision scaled from the preset's
 input_range to [0, 1] (plus any `context` states, each scaled from its range), its output the
 command scaled from the actuator range to [0, 1], so that its GD rates do not depend on units.
@@ -47,6 +49,7 @@ from controllers.fuzzy import RuleBase
 from controllers.numpy_floats import numpy_clip
 from controllers.conventions import (CORRIDOR_HALF_WIDTH_M, DECIMETRES_PER_M, FAST_STIMP_FT, HILL_HEIGHT_UNIT_M,
                                      SLOW_STIMP_FT, STATE_NAMES, wrap_deg)
+from controllers.elevation_map import ElevationMap
 from controllers.presets import PartConfig, Preset
 from controllers.roll_planner import HillGuess, RollPlanner
 
@@ -309,12 +312,28 @@ class PuttingAgent:
         }
         self.planner = None if preset.planner is None else RollPlanner(
             preset.planner, swing_limits=command_limits["strength"], yaw_limits=command_limits["direction"],
-            aim_past_hole_m=preset.strength.aim_past_hole_m, source=preset.source or preset.name)
+            aim_past_hole_m=preset.strength.aim_past_hole_m, source=preset.source or preset.name,
+            survey_smoothing_m=0.0 if preset.perception is None else preset.perception.smoothing_m)
+        self.survey: ElevationMap | None = None  # the green's, with a [perception]: given by `perceive`
+
+    def perceive(self, survey: ElevationMap) -> None:
+        """The elevation map of the green about to be putted on (a preset with a [perception]): the
+        planner plans on it instead of the hill the states give."""
+        self.survey = survey
+
+    def _guess(self, states) -> HillGuess | ElevationMap:
+        """What the planner takes the green to be: the survey with a [perception], else the states' hill."""
+        if self.preset.perception is None:
+            return hill_guess(states)
+        if self.survey is None:
+            raise RuntimeError(f"preset {self.preset.name!r} has a [perception]: perceive(survey) comes before "
+                               f"the first putt on a green")
+        return self.survey
 
     def act(self, states, *, explore: bool = True) -> dict[str, PartDecision]:
         """Each part's decision and motor command for observed states s1..s5. With a planner, the
         first putt on a green not yet putted on takes the planner's `first_putt` commands instead
-        (planned on a hill guessed from s1..s5), when it has one."""
+        (planned on a hill guessed from s1..s5, or on the survey), when it has one."""
         states = np.asarray(states, dtype=float)
         decisions = {name: part.act(states, self.rng, explore=explore) for name, part in self.parts.items()}
         if self.planner is not None:
@@ -324,7 +343,7 @@ class PuttingAgent:
                 states.tolist(), decisions["strength"].command, decisions["direction"].command, start_xy=(0.0, 0.0),
                 hole_xy=(distance_m * np.cos(bearing), distance_m * np.sin(bearing)),
                 stimp_ft=FAST_STIMP_FT + grass * (SLOW_STIMP_FT - FAST_STIMP_FT),
-                guess=hill_guess(states))
+                guess=self._guess(states))
             for name, command in zip(("strength", "direction"), first or ()):
                 part = self.parts[name]
                 part.last_decision = dataclasses.replace(part.last_decision, command=float(command))
@@ -352,7 +371,7 @@ class PuttingAgent:
                                                               other=float(np.log(swing))),
         }
         if self.planner is not None and feedback.path is not None and not feedback.holed:
-            self.planner.observe(situation, swing, yaw, feedback.path, guess=hill_guess(states))
+            self.planner.observe(situation, swing, yaw, feedback.path, guess=self._guess(states))
             planned = self.planner.plan(swing, yaw, feedback.path)
             if planned is not None:
                 desired = {"strength": planned[0], "direction": planned[1]}

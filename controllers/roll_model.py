@@ -93,6 +93,21 @@ def path_kinematics(times_s, path_xy, quats_wxyz, hole_xy, *, ball_radius_m: flo
 GRID_CELL_M = 0.05  # the slope model's gradient grid, sampled bilinearly along the modelled rolls
 
 
+def bilinear(grid, lower_m, cell_m: float, points) -> np.ndarray:
+    """Values (N, 2) of `grid` (rows along y, columns along x, 2 values a cell; cell [0, 0] at
+    `lower_m`, cells `cell_m` apart) at (N, 2) points, bilinear between cells; 0 off the grid."""
+    points = np.asarray(points, float)
+    rows, columns = grid.shape[:2]
+    fx = (points[:, 0] - lower_m[0]) / cell_m
+    fy = (points[:, 1] - lower_m[1]) / cell_m
+    inside = (fx >= 0) & (fy >= 0) & (fx < columns - 1) & (fy < rows - 1)
+    ix, iy = np.clip(fx.astype(int), 0, columns - 2), np.clip(fy.astype(int), 0, rows - 2)
+    tx, ty = (np.clip(fx - ix, 0, 1)[:, None], np.clip(fy - iy, 0, 1)[:, None])
+    value = ((1 - tx) * (1 - ty) * grid[iy, ix] + tx * (1 - ty) * grid[iy, ix + 1]
+             + (1 - tx) * ty * grid[iy + 1, ix] + tx * ty * grid[iy + 1, ix + 1])
+    return np.where(inside[:, None], value, 0.0)
+
+
 class SlopeField:
     """H(p) = H₀(p) + Σ w_k exp(-|p - c_k|² / 2s²) over a square grid of centres c_k (spacing s),
     fitted with the rolling resistance c to a = -∇H(p) - c v̂ by ridge least squares (`ridge` on
@@ -184,16 +199,7 @@ class SlopeField:
 
     def gradient(self, points) -> np.ndarray:
         """∇H at (N, 2) points, bilinear on the tabulated grid (0 outside it)."""
-        points = np.asarray(points, float)
-        fx = (points[:, 0] - self.lower[0]) / self.grid_cell_m
-        fy = (points[:, 1] - self.lower[1]) / self.grid_cell_m
-        inside = (fx >= 0) & (fy >= 0) & (fx < len(self._grid_x) - 1) & (fy < len(self._grid_y) - 1)
-        ix, iy = np.clip(fx.astype(int), 0, len(self._grid_x) - 2), np.clip(fy.astype(int), 0, len(self._grid_y) - 2)
-        tx, ty = (np.clip(fx - ix, 0, 1)[:, None], np.clip(fy - iy, 0, 1)[:, None])
-        g = self._gradient_grid
-        value = ((1 - tx) * (1 - ty) * g[iy, ix] + tx * (1 - ty) * g[iy, ix + 1]
-                 + (1 - tx) * ty * g[iy + 1, ix] + tx * ty * g[iy + 1, ix + 1])
-        return np.where(inside[:, None], value, 0.0)
+        return bilinear(self._gradient_grid, self.lower, self.grid_cell_m, points)
 
     def state(self) -> dict:
         return {"normal": self.normal, "rhs": self.rhs, "samples": self.samples}

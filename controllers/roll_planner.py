@@ -38,6 +38,7 @@ import numpy as np
 
 from controllers import persistence
 from controllers.conventions import bearing_deg, stimp_decel_mps2, wrap_deg
+from controllers.elevation_map import ElevationMap, MappedGreen
 from controllers.persistence import Nullable
 from controllers.roll_model import GRID_CELL_M, HillPrior, Launch, LaunchMap, SlopeField, hole_approach, \
     modelled_approach, path_kinematics, path_pass
@@ -101,21 +102,23 @@ class RollPlanner:
     """Plans on one green at a time: `situation` (the observed states) changing starts afresh."""
 
     def __init__(self, config, *, swing_limits: tuple[float, float], yaw_limits: tuple[float, float],
-                 aim_past_hole_m: float, source: str = "preset"):
+                 aim_past_hole_m: float, source: str = "preset", survey_smoothing_m: float = 0.0):
         self.config = config
+        self.survey_smoothing_m = survey_smoothing_m  # an ElevationMap guess is smoothed over this (MappedGreen)
         self.source = source  # the preset's file, named in a refusal
         self.swing_limits, self.yaw_limits = swing_limits, yaw_limits
         self.aim_past_hole_m = aim_past_hole_m
         self.situation: list | None = None
         self.frame: tuple | None = None  # (start_xy, hole_xy, stimp_ft)
         self.field: SlopeField | None = None
-        self.guess: HillGuess | None = None  # of the green in `frame`
+        self.guess: HillGuess | ElevationMap | None = None  # of the green in `frame`
         self.launches = LaunchMap()
         self.launches.launches = [Launch(swing, 0.0, *rest) for swing, *rest in config.putter_launches]  # yaw unused
         self.launches_here = 0  # the last of `launches` made on this green
         self.passes: list[list[float]] = []  # [log swing, yaw, observed strength, side, pass speed] per putt
 
-    def _start(self, situation: list, start_xy, hole_xy, stimp_ft: float, guess: HillGuess | None) -> None:
+    def _start(self, situation: list, start_xy, hole_xy, stimp_ft: float,
+               guess: HillGuess | ElevationMap | None) -> None:
         c = self.config
         start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)
         self._check_model_size(np.abs(hole - start) + 2 * c.margin_m)
@@ -123,14 +126,17 @@ class RollPlanner:
         self.field = SlopeField(np.minimum(start, hole) - c.margin_m, np.maximum(start, hole) + c.margin_m,
                                 spacing_m=c.spacing_m, ridge=c.ridge, smoothing=c.smoothing, decel_prior_mps2=stimp_decel_mps2(stimp_ft),
                                 decel_prior_weight=c.decel_prior_weight,
-                                base=None if guess is None else self._hill_prior(start, hole, stimp_ft, guess))
+                                base=None if guess is None else self._prior(start, hole, stimp_ft, guess))
         self.passes = []
         self.launches_here = 0
 
-    def _hill_prior(self, start, hole, stimp_ft: float, guess: HillGuess) -> HillPrior:
-        """The guessed green (HillPrior.from_rise): the round hill of spread PRIOR_SIGMA_M halfway along
-        the line and `guess.right_m` to its right, whose rise above the start-hole baseline is
-        `guess.rise_m`, over the model's box."""
+    def _prior(self, start, hole, stimp_ft: float, guess: HillGuess | ElevationMap) -> HillPrior | MappedGreen:
+        """The guessed green. From a survey, the MappedGreen of it. From the states' HillGuess,
+        HillPrior.from_rise: the round hill of spread PRIOR_SIGMA_M halfway along the line and
+        `guess.right_m` to its right, whose rise above the start-hole baseline is `guess.rise_m`,
+        over the model's box."""
+        if isinstance(guess, ElevationMap):
+            return MappedGreen(guess, smoothing_m=self.survey_smoothing_m, decel_mps2=stimp_decel_mps2(stimp_ft))
         line = hole - start
         right = np.array([line[1], -line[0]]) / np.hypot(*line)
         margin = self.config.margin_m
@@ -153,7 +159,7 @@ class RollPlanner:
                               f"and {MAX_SLOPE_GRID_CELLS}")
 
     def observe(self, situation: list, swing_radps: float, yaw_deg: float, putt: PuttPath,
-                guess: HillGuess | None = None) -> None:
+                guess: HillGuess | ElevationMap | None = None) -> None:
         """Add one putt's path to the model; `guess`, of a green not putted on yet, is the model's prior mean."""
         path, times_s = np.asarray(putt.xy_m, float), np.asarray(putt.times_s, float)
         if situation != self.situation:
@@ -281,16 +287,16 @@ class RollPlanner:
         return math.exp(best[0]), best[1]
 
     def first_putt(self, situation: list, swing_radps: float, yaw_deg: float, *, start_xy, hole_xy, stimp_ft: float,
-                   guess: HillGuess) -> tuple[float, float] | None:
+                   guess: HillGuess | ElevationMap) -> tuple[float, float] | None:
         """The first putt on a green with no path yet, planned with the putter's calibration and the
-        launches of earlier greens on the guessed green (`_hill_prior`). None on a green already
+        launches of earlier greens on the guessed green (`_prior`). None on a green already
         putted on, or without any launch."""
         if situation == self.situation or not self.launches.launches:
             return None
         start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)
         self._check_model_size(np.abs(hole - start) + 2 * self.config.margin_m)  # this green's model, refused early
         kept = self.frame, self.field, self.launches_here
-        self.frame, self.field = (start.tolist(), hole.tolist(), float(stimp_ft)), self._hill_prior(start, hole, stimp_ft, guess)
+        self.frame, self.field = (start.tolist(), hole.tolist(), float(stimp_ft)), self._prior(start, hole, stimp_ft, guess)
         self.launches_here = 0
         try:
             best, cost = self._refined_search((math.log(swing_radps), yaw_deg), Target(np.zeros(2)))
@@ -311,8 +317,11 @@ class RollPlanner:
         """JSON-ready values plus the slope fit's normal equations as arrays (persistence format)."""
         field = self.field.state() if self.field is not None else {"normal": np.zeros((0, 0)), "rhs": np.zeros(0),
                                                                       "samples": 0}
+        survey = self.guess if isinstance(self.guess, ElevationMap) else None
         return {"situation": self.situation, "frame": self.frame,
-                "guess": None if self.guess is None else dataclasses.astuple(self.guess),
+                "guess": dataclasses.astuple(self.guess) if isinstance(self.guess, HillGuess) else None,
+                "survey": None if survey is None else [*survey.origin_m, survey.cell_m],
+                "survey_heights_m": np.zeros((0, 0)) if survey is None else survey.heights_m,
                 "launches": self.launches.state(), "launches_here": self.launches_here,
                 "passes": self.passes, "samples": field["samples"], "normal": field["normal"], "rhs": field["rhs"]}
 
@@ -320,17 +329,17 @@ class RollPlanner:
         """`state` from `state()`; one that does not fit raises ValueError."""
         persistence.check_json("planner", state, {
             "situation": Nullable([float]), "frame": Nullable(((float, float), (float, float), float)),
-            "guess": Nullable((float, float)), "launches": [(float,) * len(dataclasses.fields(Launch))],
+            "guess": Nullable((float, float)), "survey": Nullable((float, float, float)),
+            "survey_heights_m": object, "launches": [(float,) * len(dataclasses.fields(Launch))],
             "launches_here": int, "passes": [[float]], "samples": int, "normal": object, "rhs": object},
-            optional=("guess", "launches_here"))  # a planner saved before either: no guess, no launch on its green
+            optional=("guess", "survey", "survey_heights_m", "launches_here"))  # saved before: none, none on its green
         self.situation, self.frame, self.field, self.guess = None, None, None, None
         self.launches = LaunchMap()
         self.launches.load_state(state["launches"])  # the putter's: its calibration, and what earlier greens showed
         self.launches_here = 0
         if state["frame"] is not None:
             start, hole, stimp = state["frame"]
-            guess = state.get("guess")
-            self._start(state["situation"], start, hole, stimp, None if guess is None else HillGuess(*guess))
+            self._start(state["situation"], start, hole, stimp, self._saved_guess(state))
             self.launches_here = min(max(state.get("launches_here", 0), 0), len(self.launches.launches))
             n = len(self.field.rhs)
             if np.shape(state["normal"]) != (n, n) or np.shape(state["rhs"]) != (n,):
@@ -338,6 +347,14 @@ class RollPlanner:
                                  f"got {np.shape(state['normal'])} and {np.shape(state['rhs'])}")
             self.field.load_state({key: state[key] for key in ("normal", "rhs", "samples")})
             self.passes = [list(map(float, p)) for p in state["passes"]]
+
+    @staticmethod
+    def _saved_guess(state: dict) -> HillGuess | ElevationMap | None:
+        """The guess in a `state()`: a survey, the states' hill, or none."""
+        if state.get("survey") is not None:
+            *origin, cell_m = state["survey"]
+            return ElevationMap(np.asarray(state.get("survey_heights_m"), float), tuple(origin), cell_m)
+        return None if state.get("guess") is None else HillGuess(*state["guess"])
 
 
 def holds(passed) -> bool:

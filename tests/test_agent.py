@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from controllers.feedback import PuttFeedback
+from controllers.elevation_map import ElevationMap
 from controllers.presets import PRESETS_DIR, ANFISConfig, PartConfig, PresetError, load_preset
 from controllers.putting_agent import MissCorrector, PuttingAgent, part_misses
 
@@ -31,7 +32,10 @@ def agent(name="thesis_2x2_3words", seed=0):
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in PRESETS_DIR.glob("*.toml")))
 def test_every_bundled_preset_loads_and_acts(name):
-    decisions = agent(name).act(TABLE3_STATE)
+    player = agent(name)
+    if player.preset.perception is not None:  # a camera's map: here a flat green around the 5.1 m putt
+        player.perceive(ElevationMap(np.zeros((161, 161)), (-8.0, -8.0), 0.1))
+    decisions = player.act(TABLE3_STATE)
     assert set(decisions) == {"strength", "direction"}
     for part, decision in decisions.items():
         assert LIMITS[part][0] <= decision.command <= LIMITS[part][1]

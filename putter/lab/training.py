@@ -12,6 +12,7 @@ import dataclasses
 import json
 import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,7 @@ from controllers.putting_agent import PuttingAgent
 from putter.lab.run_dirs import (RunDirectoryError, check_output_file, check_run_directory, file_sha256, green_inputs,
                                  run_config, run_directory_lock, write_run_config)
 from putter.task.env import PuttingEnv
+from putter.task.perception import SURVEY_STREAM, survey as survey_green
 from putter.world.sim import PuttSimulator
 
 CHECKPOINT_FILE = "checkpoint.npz"
@@ -69,8 +71,18 @@ def make_agent(preset: Preset, simulator: PuttSimulator, seed: int) -> PuttingAg
                                         "direction": simulator.direction_limits_deg})
 
 
-def make_env(green, preset: Preset, *, max_putts: int, simulator: PuttSimulator | None = None) -> PuttingEnv:
-    return PuttingEnv(green, reward_shape=preset.reward, max_putts=max_putts, simulator=simulator)
+def make_env(green, preset: Preset, *, max_putts: int, simulator: PuttSimulator | None = None,
+             survey_seed: Sequence[int] | None = None) -> PuttingEnv:
+    """The env of `green` for `preset`'s agent. A preset with a [perception] gets the green's survey,
+    its noise drawn from default_rng([*survey_seed, SURVEY_STREAM]) (a ValueError without a seed)."""
+    survey = None
+    if preset.perception is not None:
+        if survey_seed is None:
+            raise ValueError(f"preset {preset.name!r} has a [perception]: its survey needs a survey_seed")
+        p = preset.perception
+        survey = survey_green(green, cell_m=p.cell_m, noise_m=p.noise_m,
+                              rng=np.random.default_rng([*survey_seed, SURVEY_STREAM]))
+    return PuttingEnv(green, reward_shape=preset.reward, max_putts=max_putts, simulator=simulator, survey=survey)
 
 
 def putt_record(episode: int, putt: int, putt_in_episode: int, result, rewards, decisions, desired) -> dict:
@@ -115,6 +127,8 @@ def training_putts(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_
     bar = _progress_bar((episodes - len(putts_per_episode)) * env.max_putts, enabled=progress)
     for episode in range(len(putts_per_episode) + 1, episodes + 1):
         states = env.reset().observation["states"]
+        if env.survey is not None:
+            agent.perceive(env.survey)
         putts = 0
         while True:
             decisions = agent.act(states)
@@ -165,7 +179,7 @@ def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_p
         check_output_file("--save", save)
     with run_directory_lock(out):  # first: a second command is refused before it builds a simulator
         simulator = PuttSimulator(green)
-        env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
+        env = make_env(green, preset, max_putts=max_putts, simulator=simulator, survey_seed=(seed,))
         agent = make_agent(preset, simulator, seed)
         inputs = {**green_inputs(green), "preset": file_sha256(preset.source)}
         if load is not None:

@@ -2,7 +2,8 @@
 
 Actions, observations, rewards and episode ends are putter.task.putting_task's (shared with putter.task.suite and
 putter.task.gym): the action is [swing_radps, direction_deg]; the observation a dict of the states
-s1..s5 and the last putt's outcome; the reward a dict of the strength and direction parts. The
+s1..s5 and the last putt's outcome (and the green's elevation map, given a `survey`:
+putter.task.perception); the reward a dict of the strength and direction parts. The
 episode ends at the first hole-in-one (termination, discount 0) or after `max_putts` putts
 (truncation, discount 1).
 
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import dm_env
 
+from controllers.elevation_map import ElevationMap
 from putter.task.putting_task import OUTCOME_KEYS, STOP_REASONS, PuttStep, PuttTask
 from putter.task.rewards import RewardShape
 from putter.world.sim import PuttSimulator
@@ -25,12 +27,13 @@ class PuttingEnv(dm_env.Environment):
     """One putt per step on `green` (a putter.world.greens.Green)."""
 
     def __init__(self, green, *, reward_shape: RewardShape = RewardShape(), max_putts: int = 1000,
-                 simulator: PuttSimulator | None = None):
-        self.task = PuttTask(green, reward_shape=reward_shape, max_putts=max_putts)
+                 simulator: PuttSimulator | None = None, survey: ElevationMap | None = None):
+        self.task = PuttTask(green, reward_shape=reward_shape, max_putts=max_putts, survey=survey)
         self.green = green
         self.simulator = simulator or PuttSimulator(green)
         self.max_putts = self.task.max_putts
         self.states = self.task.states
+        self.survey = survey
         self._needs_reset = True
 
     def reset(self) -> dm_env.TimeStep:

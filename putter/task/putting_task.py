@@ -9,6 +9,8 @@ Observation
   putt starts from the start. The last putt's outcome: final_position_m (3,),
   launch_speed_mps, launch_direction_deg, miss_distance_m, miss_bearing_deg, and
   stop_reason, an int32 index into STOP_REASONS (zeros and -1 before the first putt).
+  With a survey (putter.task.perception): elevation_map_m (rows, columns), its heights, and
+  elevation_map_origin_m (2,), where its first cell lies from the start; the same before every putt.
 
 Rewards (thesis §IV-D, putter.task.rewards)
   strength, direction: +1 holed, -1 off the green, else -mu(miss) per part. One number
@@ -30,6 +32,7 @@ import dataclasses
 import numpy as np
 from dm_env import specs
 
+from controllers.elevation_map import ElevationMap
 from controllers.feedback import PuttFeedback
 from controllers.roll_planner import PuttPath
 from putter.task.observations import observe
@@ -75,7 +78,8 @@ class PuttTask:
     """Observations, rewards and stop rules on `green` (a putter.world.greens.Green), counting the
     putts of the current episode."""
 
-    def __init__(self, green, *, reward_shape: RewardShape = RewardShape(), max_putts: int = 1000):
+    def __init__(self, green, *, reward_shape: RewardShape = RewardShape(), max_putts: int = 1000,
+                 survey: ElevationMap | None = None):
         if isinstance(max_putts, bool) or not isinstance(max_putts, (int, np.integer)) or max_putts < 1:
             raise ValueError(f"max_putts: must be an integer >= 1, got {max_putts!r}")
         self.green = green
@@ -84,6 +88,7 @@ class PuttTask:
         self.states = observe(green)
         self.states.setflags(write=False)  # shared by every putt's feedback
         self.putt_length_m = green.putt_length_m
+        self.survey = survey  # the depth camera's map of the green, if the robot has one
         self.putts = 0  # in this episode
 
     def reset(self) -> None:
@@ -120,6 +125,9 @@ class PuttTask:
                "stop_reason": np.int32(-1 if result is None else STOP_REASONS.index(result.stop_reason.value))}
         for key in OUTCOME_KEYS:
             obs[key] = np.float64(0.0 if result is None else getattr(result, key))
+        if self.survey is not None:
+            obs["elevation_map_m"] = self.survey.heights_m.copy()
+            obs["elevation_map_origin_m"] = np.array(self.survey.origin_m, float)
         return obs
 
     @staticmethod
@@ -128,13 +136,15 @@ class PuttTask:
         return specs.BoundedArray((2,), np.float64, minimum=[s_lo, d_lo], maximum=[s_hi, d_hi],
                                   name="swing_radps_direction_deg")
 
-    @staticmethod
-    def observation_spec() -> dict:
+    def observation_spec(self) -> dict:
         spec = {"states": specs.Array((5,), np.float64, name="states"),
                 "final_position_m": specs.Array((3,), np.float64, name="final_position_m"),
                 "stop_reason": specs.BoundedArray((), np.int32, minimum=-1, maximum=len(STOP_REASONS) - 1,
                                                   name="stop_reason")}
         spec.update({key: specs.Array((), np.float64, name=key) for key in OUTCOME_KEYS})
+        if self.survey is not None:
+            spec["elevation_map_m"] = specs.Array(self.survey.heights_m.shape, np.float64, name="elevation_map_m")
+            spec["elevation_map_origin_m"] = specs.Array((2,), np.float64, name="elevation_map_origin_m")
         return spec
 
     @staticmethod

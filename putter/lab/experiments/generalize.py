@@ -61,7 +61,8 @@ def train_agent(preset_name: str, *, train_greens: int, max_putts: int, seed: in
     preset, agent, putts = load_preset(preset_name), None, 0
     for k in range(train_greens):
         green = binned_green(TRAIN_SEED_BASE + k, k, f"train_{k}")
-        result, agent, _ = train_on(green, preset, seed, episodes=1, max_putts=max_putts, agent=agent)
+        result, agent, _ = train_on(green, preset, seed, episodes=1, max_putts=max_putts, agent=agent,
+                                    survey_seed=(seed, TRAIN_SEED_BASE + k))
         putts += result.total_putts
     if path is not None:
         agent.save(path)
@@ -74,7 +75,8 @@ def evaluate(preset_name: str, trained: Path, index: int, max_putts: int, seed: 
     preset = load_preset(preset_name)
     agent = make_agent(preset, PuttSimulator(green), seed)
     agent.load(trained)
-    result, _, _ = train_on(green, preset, seed, episodes=1, max_putts=max_putts, agent=agent)
+    result, _, _ = train_on(green, preset, seed, episodes=1, max_putts=max_putts, agent=agent,
+                            survey_seed=(seed, HELDOUT_SEED_BASE + index))
     holed = result.holed_per_episode[0]
     return {"seed": index, "putt_length_m": round(green.putt_length_m, 4),
             "first_putt_holed": int(holed and result.first_episode_putts == 1),

@@ -43,10 +43,12 @@ def hilliest_first(experiment, seeds: list[int]) -> list[int]:
     return sorted(seeds, key=lambda seed: -draw_green(np.random.default_rng([seed, 0])).hill_height_m)
 
 
-def trainee(green, preset, agent_seed: int, *, max_putts: int, agent=None):
-    """(env, agent) of a run on `green`: its own simulator, and a fresh agent from `agent_seed` unless `agent`."""
+def trainee(green, preset, agent_seed: int, *, max_putts: int, agent=None, survey_seed=None):
+    """(env, agent) of a run on `green`: its own simulator, and a fresh agent from `agent_seed` unless
+    `agent`; a [perception]'s survey of it from `survey_seed` (ints; by default (agent_seed, 0))."""
     simulator = PuttSimulator(green)
-    env = make_env(green, preset, max_putts=max_putts, simulator=simulator)
+    env = make_env(green, preset, max_putts=max_putts, simulator=simulator,
+                   survey_seed=(agent_seed, 0) if survey_seed is None else survey_seed)
     return env, agent or make_agent(preset, simulator, agent_seed)
 
 
@@ -68,8 +70,8 @@ def first_episode_commands(experiment, seed: int, *, max_putts: int | None = Non
 
 
 def train_on(green, preset, agent_seed: int, *, episodes: int, max_putts: int, agent=None, putt_log=None,
-             recorder=None):
-    env, agent = trainee(green, preset, agent_seed, max_putts=max_putts, agent=agent)
+             recorder=None, survey_seed=None):
+    env, agent = trainee(green, preset, agent_seed, max_putts=max_putts, agent=agent, survey_seed=survey_seed)
     if recorder is not None:
         recorder.log_green(green, env.simulator.scene)
     return run_training(env, agent, episodes=episodes, putt_log=putt_log, recorder=recorder), agent, env
@@ -94,7 +96,7 @@ def run_one(experiment, seed: int, *, preset_name: str | None = None, learned: b
     if experiment.pretrain_greens and learned:
         for index in range(1, experiment.pretrain_greens + 1):
             _, agent, _ = train_on(random_green_for(seed, index), preset, seed, episodes=1, max_putts=max_putts,
-                                   agent=agent)
+                                   agent=agent, survey_seed=(seed, index))
     green = measured_green(experiment, seed)
     if method in PEERS:
         return peer_row(method, seed, green, preset, max_putts=max_putts, started=start)

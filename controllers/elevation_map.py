@@ -1,0 +1,74 @@
+"""The green as a depth camera surveys it, and the slope guess made from that survey.
+
+Beyond the thesis's five states: a real robot can look at the green before it putts, as Golfi
+does. `ElevationMap` is such a survey, heights on a coarse square grid with the sensor's noise,
+in the frame the agent plans in (its origin at the ball's start, x and y as the green's).
+`MappedGreen` turns it into what the planner rolls balls on (the same interface as
+controllers.roll_model.HillPrior): H = 5/7 g h, the rolling ball's slope term, from the map's
+heights smoothed against the noise and differenced, sampled bilinearly.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from controllers.roll_model import bilinear
+
+ROLLING_SLOPE_MPS2 = 5.0 / 7.0 * 9.81  # a solid ball rolling on a slope s accelerates 5/7 g s down it
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ElevationMap:
+    """Heights (m) of a survey: row i, column j is the height at origin_m + (j, i) * cell_m, in the
+    planning frame (origin at the ball's start)."""
+
+    heights_m: np.ndarray  # (rows, columns)
+    origin_m: tuple[float, float]
+    cell_m: float
+
+    def __post_init__(self):
+        heights = np.asarray(self.heights_m, float)
+        if heights.ndim != 2 or min(heights.shape) < 3 or not np.all(np.isfinite(heights)):
+            raise ValueError(f"elevation map: heights_m must be a finite 2-D grid of at least 3 x 3 cells, "
+                             f"got shape {heights.shape}")
+        if not (math.isfinite(self.cell_m) and self.cell_m > 0):
+            raise ValueError(f"elevation map: cell_m must be > 0, got {self.cell_m!r}")
+        object.__setattr__(self, "heights_m", heights)
+
+
+def gaussian_smoothed(heights: np.ndarray, sigma_cells: float) -> np.ndarray:
+    """`heights` convolved with a Gaussian of `sigma_cells` along each axis, edges continued with their
+    last value (0: unchanged). Separable sums of products, no FFT: the same bits on every CPU."""
+    if sigma_cells <= 0:
+        return heights.copy()
+    reach = int(math.ceil(3.0 * sigma_cells))
+    kernel = np.exp(-0.5 * (np.arange(-reach, reach + 1) / sigma_cells) ** 2)
+    kernel /= kernel.sum()
+    smoothed = heights
+    for axis in (0, 1):
+        padded = np.pad(smoothed, [(reach, reach) if a == axis else (0, 0) for a in (0, 1)], mode="edge")
+        length = smoothed.shape[axis]
+        smoothed = sum(weight * np.take(padded, np.arange(k, k + length), axis=axis) for k, weight in enumerate(kernel))
+    return smoothed
+
+
+class MappedGreen:
+    """The surveyed green's slope term ∇H = 5/7 g ∇h (the map smoothed over `smoothing_m`, then central
+    differences), bilinear between cells and 0 off the map, with the stimp's rolling resistance
+    `decel_mps2`; `lower`, `upper` bound the map (m, planning frame)."""
+
+    def __init__(self, survey: ElevationMap, *, smoothing_m: float, decel_mps2: float):
+        heights = gaussian_smoothed(survey.heights_m, smoothing_m / survey.cell_m)
+        d_dy, d_dx = np.gradient(heights, survey.cell_m)
+        self._gradient_grid = ROLLING_SLOPE_MPS2 * np.stack([d_dx, d_dy], axis=-1)  # (rows, columns, 2)
+        self.cell_m = survey.cell_m
+        self.lower = np.asarray(survey.origin_m, float)
+        self.upper = self.lower + survey.cell_m * (np.array(heights.shape[::-1]) - 1)
+        self.decel_mps2 = decel_mps2
+
+    def gradient(self, points) -> np.ndarray:
+        """∇H at (N, 2) points."""
+        return bilinear(self._gradient_grid, self.lower, self.cell_m, points)
