@@ -6,7 +6,8 @@ generalize` trained, putting once on other sets of greens drawn as its held-out 
 Set b's green k is `putter.lab.experiments.generalize.binned_green(b + k, k)`, so its putt length falls in
 bin k % 4 as the held-out greens' do; base 20000 is the experiment's own held-out set (its "first putt
 holed" column, green for green). Each green is one first putt from the trained state, as
-`generalize` plays it, with the directory's preset and agent seed.
+`generalize` plays it, with the directory's preset and agent seed (and, for a preset with a
+[perception], the survey generalize would take of it).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 
 from controllers.presets import PresetError, load_preset
 from putter.lab.experiments.generalize import BINS_M, binned_green
-from putter.lab.training import make_agent, make_env
+from putter.lab.training import make_agent, make_env, start_episode
 from putter.world.sim import PuttSimulator
 
 
@@ -28,10 +29,10 @@ def first_putt_holed(index: int, *, base: int, preset: str, agent_seed: int, tra
     its first putt alone)."""
     green = binned_green(base + index, index, f"set{base}_{index}")
     simulator, settings = PuttSimulator(green), load_preset(preset)
-    env = make_env(green, settings, max_putts=1, simulator=simulator)
+    env = make_env(green, settings, max_putts=1, simulator=simulator, survey_seed=(agent_seed, base + index))
     agent = make_agent(settings, simulator, agent_seed)
     agent.load(trained)
-    decisions = agent.act(env.reset().observation["states"])
+    decisions = agent.act(start_episode(env, agent))
     return simulator.putt(decisions["strength"].command, decisions["direction"].command).holed
 
 

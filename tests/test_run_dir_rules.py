@@ -95,15 +95,18 @@ def test_every_recorded_key_is_compared_and_an_older_format_is_refused(tmp_path,
     one_line_error(capsys, [*FAST_TRAIN, "--episodes", "2", "--out", out], "noted_later = 1, not (none)")
     (out / CONFIG_FILE).write_text(json.dumps({k: v for k, v in config.items() if k != "states"}))
     one_line_error(capsys, [*FAST_TRAIN, "--episodes", "2", "--out", out], "states = (none), not [")
-    preset = {k: v for k, v in config["preset"].items() if k != "planner"}
+    preset = {k: v for k, v in config["preset"].items() if k != "fql"}
     (out / CONFIG_FILE).write_text(json.dumps({**config, "preset": preset}))  # a nested key too
-    one_line_error(capsys, [*FAST_TRAIN, "--episodes", "2", "--out", out], "preset.planner = (none), not null")
+    one_line_error(capsys, [*FAST_TRAIN, "--episodes", "2", "--out", out], "preset.fql = (none), not {")
     older = {k: v for k, v in config.items() if k not in ("format", "kind", "inputs")}  # as the older code wrote
     (out / CONFIG_FILE).write_text(json.dumps(older))
     one_line_error(capsys, [*FAST_TRAIN, "--episodes", "2", "--out", out], "holds a run of format 1",
                    "reads format 2 only")
+    preset = {k: v for k, v in config["preset"].items() if k not in ("planner", "perception")}
+    (out / CONFIG_FILE).write_text(json.dumps({**config, "preset": preset}))  # written before these optional tables
+    assert cli([*FAST_TRAIN, "--episodes", "2", "--out", out]) == 0  # null where they are absent: the same settings
     (out / CONFIG_FILE).write_text(json.dumps(config))
-    assert cli([*FAST_TRAIN, "--episodes", "2", "--out", out]) == 0  # its own settings resume
+    assert cli([*FAST_TRAIN, "--episodes", "3", "--out", out]) == 0  # its own settings resume
 
 
 # ---- 3: a directory that is not ours -------------------------------------------------------------

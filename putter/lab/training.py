@@ -85,6 +85,14 @@ def make_env(green, preset: Preset, *, max_putts: int, simulator: PuttSimulator 
     return PuttingEnv(green, reward_shape=preset.reward, max_putts=max_putts, simulator=simulator, survey=survey)
 
 
+def start_episode(env: PuttingEnv, agent: PuttingAgent):
+    """Reset `env` for a new episode and hand `agent` the green's survey, if it has one; the states s1..s5."""
+    states = env.reset().observation["states"]
+    if env.survey is not None:
+        agent.perceive(env.survey)
+    return states
+
+
 def putt_record(episode: int, putt: int, putt_in_episode: int, result, rewards, decisions, desired) -> dict:
     """One line of the per-putt log."""
     return {"episode": episode, "putt": putt, "putt_in_episode": putt_in_episode,
@@ -126,9 +134,7 @@ def training_putts(env: PuttingEnv, agent: PuttingAgent, *, episodes: int, putt_
     putt_index = sum(putts_per_episode)
     bar = _progress_bar((episodes - len(putts_per_episode)) * env.max_putts, enabled=progress)
     for episode in range(len(putts_per_episode) + 1, episodes + 1):
-        states = env.reset().observation["states"]
-        if env.survey is not None:
-            agent.perceive(env.survey)
+        states = start_episode(env, agent)
         putts = 0
         while True:
             decisions = agent.act(states)
