@@ -26,7 +26,8 @@ with it on a guess of the green made from the observed states alone (roll_model.
 the ball has left the start on this green, this green's own launches replace the carried ones: the
 skid of a strike on a slope is not the flat green's. The guess stays as the slope model's prior
 mean (SlopeField's base), so what one path cannot show (the hill's curvature across it) is the
-guess's.
+guess's. With a depth camera's survey (controllers.elevation_map.ElevationMap) the guess is the
+surveyed green (MappedGreen) instead of the hill the states give.
 """
 
 from __future__ import annotations

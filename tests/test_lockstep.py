@@ -50,3 +50,11 @@ def test_experiments_that_pretrain_are_refused():
     pretraining = next(e for e in EXPERIMENTS.values() if e.pretrain_greens)
     with pytest.raises(ValueError, match="pretrain_greens"):
         run_lockstep(pretraining, [0], SerialBackend())
+
+
+def test_a_perceived_agent_s_lockstep_rows_are_its_sequential_rows():
+    """Each run's survey is drawn from its own seed, so lockstep plays the perceived runs as run_one does."""
+    seeds = (18, 17)
+    sequential = without_seconds(run_one(TABLE5, seed, preset_name="perceived", episodes=1) for seed in seeds)
+    report = run_lockstep(TABLE5, seeds, SerialBackend(), preset_name="perceived", episodes=1)
+    assert without_seconds(report.rows) == sequential
