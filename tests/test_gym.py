@@ -36,7 +36,9 @@ def checked(env_id: str, **kwargs) -> list[str]:
 
 
 @pytest.mark.parametrize("env_id, kwargs", [("putter/Putt-v0", {"green": "single_hill"}),
-                                            ("putter/PuttRandomGreen-v0", {})])
+                                            ("putter/PuttRandomGreen-v0", {}),
+                                            ("putter/Putt-v0", {"green": "single_hill", "survey_cell_m": 0.1}),
+                                            ("putter/PuttRandomGreen-v0", {"survey_cell_m": 0.2})])
 def test_check_env_passes_without_warnings(env_id, kwargs):
     assert checked(env_id, **kwargs) == []
 
@@ -212,3 +214,28 @@ print("rendered")
 
 def test_rgb_array_render_and_check_env_with_render_checks(gl_backend, tmp_path):
     assert "rendered" in run_rendering(gl_backend, RENDER, str(tmp_path / "check.rrd"))
+
+
+def test_with_a_survey_the_observation_holds_the_green_s_elevation_map_drawn_from_the_seed():
+    env = gymnasium.make("putter/Putt-v0", green=flat_green(), survey_cell_m=0.1, survey_noise_m=0.0)
+    obs, info = env.reset(seed=0)
+    green = env.unwrapped.green
+    assert set(obs) == {"states", "elevation_map_m"} and obs in env.observation_space
+    assert obs["elevation_map_m"].shape == (round(green.size_m[1] / 0.1) + 1, round(green.size_m[0] / 0.1) + 1)
+    np.testing.assert_array_equal(obs["elevation_map_m"], 0.0)  # the flat green, without noise
+    np.testing.assert_allclose(info["elevation_map_origin_m"], -np.array(green.start_m))
+    obs, *_ = env.step(HOLED)
+    np.testing.assert_array_equal(obs["states"], observe(green))
+    noisy = [gymnasium.make("putter/PuttRandomGreen-v0", survey_cell_m=0.1) for _ in range(2)]
+    first, again = (e.reset(seed=7)[0]["elevation_map_m"] for e in noisy)
+    np.testing.assert_array_equal(first, again)
+    other = noisy[0].reset(seed=8)[0]["elevation_map_m"]
+    assert first.shape == other.shape and not np.array_equal(first, other)
+
+
+@pytest.mark.parametrize("kwargs, problem", [({"survey_cell_m": 0.001}, "survey_cell_m: must lie in \\[0.01, 1\\]"),
+                                             ({"survey_cell_m": 0.1, "survey_noise_m": -0.1},
+                                              "survey_noise_m: must lie in \\[0, 0.05\\]")])
+def test_a_bad_survey_argument_is_named(kwargs, problem):
+    with pytest.raises(ValueError, match=problem):
+        gymnasium.make("putter/Putt-v0", green="single_hill", **kwargs)

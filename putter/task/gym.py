@@ -14,6 +14,10 @@ Observation: Box(5,) float64, the states s1..s5 of putter.task.observations, the
   stimp; 1 = slow, 7 ft);  s3 hill height, metres / 1 m, [0, 1];  s4 direction, degrees,
   [0, 180] (0 = to the right, +x; 90 = straight up the green);  s5 hill location, [-1, 1]
   (-1 = left of the start->hole line, +1 = right).
+  With `survey_cell_m` (the `perceived` preset's depth camera, putter.task.perception), a Dict of
+  those "states" and "elevation_map_m": the green's heights every survey_cell_m (rows along y), with
+  Gaussian noise of `survey_noise_m` drawn from np_random at every reset; info["elevation_map_origin_m"]
+  after a reset is where its first cell lies from the start.
 Action: Box(2,) float64, [swing_radps, direction_deg] in the motors' units: the velocity motor's
   swing speed (rad/s) and the direction motor's yaw (deg, 0 = +x), within the simulator's
   swing_limits_radps and direction_limits_deg; an action outside them raises
@@ -42,9 +46,11 @@ import numpy as np
 from gymnasium import spaces
 
 from controllers.conventions import bearing_deg
+from controllers.presets import MIN_SURVEY_CELL_M
 from putter.world.green_maker import make_random_green
-from putter.world.greens import as_green
+from putter.world.greens import MAX_ABS_HEIGHT_M, as_green
 from putter.task.observations import state_bounds
+from putter.task.perception import survey, survey_cells
 from putter.task.rewards import RewardShape
 from putter.world.sim import PuttSimulator
 from putter.task.putting_task import PuttTask, total_reward
@@ -62,9 +68,16 @@ class PuttEnv(gymnasium.Env):
 
     def __init__(self, green="single_hill", *, max_putts: int = 1000, reward_shape: RewardShape = RewardShape(),
                  render_mode: str | None = None, rerun_path=None, rerun_connect: str | None = None,
-                 rerun_every: int = 1, width: int = 480, height: int = 360):
+                 rerun_every: int = 1, width: int = 480, height: int = 360, survey_cell_m: float | None = None,
+                 survey_noise_m: float = 0.002):
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(f"render_mode: {render_mode!r} is not one of {', '.join(RENDER_MODES)}")
+        if survey_cell_m is not None and not MIN_SURVEY_CELL_M <= survey_cell_m <= 1.0:
+            raise ValueError(f"survey_cell_m: must lie in [{MIN_SURVEY_CELL_M:g}, 1] m, got {survey_cell_m!r}")
+        if not 0.0 <= survey_noise_m <= 0.05:
+            raise ValueError(f"survey_noise_m: must lie in [0, 0.05] m, got {survey_noise_m!r}")
+        self._survey_options = None if survey_cell_m is None else {"cell_m": survey_cell_m, "noise_m": survey_noise_m}
+        self._survey = None  # the last reset's elevation map
         self.render_mode = render_mode
         self.max_putts, self.reward_shape = max_putts, reward_shape
         self._width, self._height = width, height
@@ -72,7 +85,7 @@ class PuttEnv(gymnasium.Env):
         self._recorder = None
         self._putt_index, self._episode = 0, -1  # over the recording
         self._use_green(as_green(green))
-        self.observation_space = spaces.Box(*state_bounds(self.green.size_m), dtype=np.float64)
+        self.observation_space = self._observation_space(self.green.size_m)
         self.action_space = self._action_space()
         if render_mode == "rerun":
             from putter.views.recording import Recorder, RecordingError
@@ -95,6 +108,20 @@ class PuttEnv(gymnasium.Env):
             self._renderer.close()
             self._renderer = None
 
+    def _observation_space(self, size_m) -> spaces.Space:
+        states = spaces.Box(*state_bounds(size_m), dtype=np.float64)
+        if self._survey_options is None:
+            return states
+        bound = MAX_ABS_HEIGHT_M + 10 * self._survey_options["noise_m"]  # ten standard deviations of the noise
+        cells = survey_cells(size_m, self._survey_options["cell_m"])
+        return spaces.Dict({"states": states, "elevation_map_m": spaces.Box(-bound, bound, cells, dtype=np.float64)})
+
+    def _observation(self):
+        if self._survey is None:
+            return self.task.states.copy()
+        bound = self.observation_space["elevation_map_m"].high[0, 0]
+        return {"states": self.task.states.copy(), "elevation_map_m": np.clip(self._survey.heights_m, -bound, bound)}
+
     def _action_space(self) -> spaces.Box:
         spec = self.task.action_spec(self.simulator)
         return spaces.Box(spec.minimum, spec.maximum, dtype=np.float64)
@@ -112,7 +139,10 @@ class PuttEnv(gymnasium.Env):
             self._green_logged = True
         info = {"green": green.name, "putt_length_m": float(green.putt_length_m),
                 "start_m": np.array(green.start_m, float), "hole_m": np.array(green.hole_m, float)}
-        return self.task.states.copy(), info
+        if self._survey_options is not None:
+            self._survey = survey(green, rng=self.np_random, **self._survey_options)
+            info["elevation_map_origin_m"] = np.array(self._survey.origin_m, float)
+        return self._observation(), info
 
     def _new_episode(self) -> None:
         """Hook run at each reset, after seeding."""
@@ -128,7 +158,7 @@ class PuttEnv(gymnasium.Env):
             if putt.last:
                 self._recorder.log_episode_end(self._putt_index, episode=self._episode, putts=self.task.putts)
         self._putt_index += 1
-        return self.task.states.copy(), total_reward(putt.rewards), putt.terminated, putt.truncated, info
+        return self._observation(), total_reward(putt.rewards), putt.terminated, putt.truncated, info
 
     # -- rendering -------------------------------------------------------------------
     def render(self):
@@ -171,7 +201,7 @@ class PuttRandomGreenEnv(PuttEnv):
         self._maker_options = {"max_hill_height_m": max_hill_height_m, "putt_length_range_m": putt_length_range_m}
         # a first green, only for the spaces until the first reset (the motors are the same on every green)
         super().__init__(self._draw(np.random.default_rng(0)), **kwargs)
-        self.observation_space = spaces.Box(*state_bounds(RANDOM_GREEN_SIZE_M), dtype=np.float64)
+        self.observation_space = self._observation_space(RANDOM_GREEN_SIZE_M)
 
     def _draw(self, rng: np.random.Generator):
         return make_random_green(rng, name="random", size_m=RANDOM_GREEN_SIZE_M, **self._maker_options)
