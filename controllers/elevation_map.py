@@ -58,14 +58,15 @@ def gaussian_smoothed(heights: np.ndarray, sigma_cells: float) -> np.ndarray:
 class MappedGreen:
     """The surveyed green's slope term ∇H = 5/7 g ∇h (the map smoothed over `smoothing_m`, then central
     differences), bilinear between cells and 0 off the map, with the stimp's rolling resistance
-    `decel_mps2`; `lower`, `upper` bound the map (m, planning frame)."""
+    `decel_mps2`, in a frame where the ball starts at `start_m` (the map's origin is from the start);
+    `lower`, `upper` bound the map there (m)."""
 
-    def __init__(self, survey: ElevationMap, *, smoothing_m: float, decel_mps2: float):
+    def __init__(self, survey: ElevationMap, *, start_m=(0.0, 0.0), smoothing_m: float, decel_mps2: float):
         heights = gaussian_smoothed(survey.heights_m, smoothing_m / survey.cell_m)
         d_dy, d_dx = np.gradient(heights, survey.cell_m)
         self._gradient_grid = ROLLING_SLOPE_MPS2 * np.stack([d_dx, d_dy], axis=-1)  # (rows, columns, 2)
         self.cell_m = survey.cell_m
-        self.lower = np.asarray(survey.origin_m, float)
+        self.lower = np.asarray(start_m, float) + survey.origin_m
         self.upper = self.lower + survey.cell_m * (np.array(heights.shape[::-1]) - 1)
         self.decel_mps2 = decel_mps2
 

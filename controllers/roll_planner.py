@@ -137,7 +137,8 @@ class RollPlanner:
         `guess.right_m` to its right, whose rise above the start-hole baseline is `guess.rise_m`,
         over the model's box."""
         if isinstance(guess, ElevationMap):
-            return MappedGreen(guess, smoothing_m=self.survey_smoothing_m, decel_mps2=stimp_decel_mps2(stimp_ft))
+            return MappedGreen(guess, start_m=start, smoothing_m=self.survey_smoothing_m,
+                               decel_mps2=stimp_decel_mps2(stimp_ft))
         line = hole - start
         right = np.array([line[1], -line[0]]) / np.hypot(*line)
         margin = self.config.margin_m

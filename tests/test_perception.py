@@ -168,3 +168,23 @@ def test_a_perceived_agent_saved_on_a_green_plans_the_same_after_loading(tmp_pat
     commands = (np.log([1.8, 2.2, 2.6]), np.array([80.0, 90.0, 100.0]))
     for before, after in zip(agent.planner.modelled_misses(*commands), loaded.planner.modelled_misses(*commands)):
         np.testing.assert_array_equal(before, after)
+
+
+def test_after_a_putt_the_slope_model_stands_on_the_map_where_the_green_is():
+    """The first putt is planned with the start at the origin, the next ones in the green's own frame
+    (the ball's path): either way the model's base is the green's true slope (a noise-free survey)
+    at the green's points, within 2 % of the steepest slope on the line."""
+    green = random_green_for(10)
+    preset = load_preset("perceived")
+    env, agent = trainee(green, dataclasses.replace(
+        preset, perception=dataclasses.replace(preset.perception, noise_m=0.0, smoothing_m=0.0)), 0, max_putts=2)
+    agent.perceive(env.survey)
+    env.reset()
+    decisions = agent.act(env.states)
+    agent.learn(env.putt([decisions["strength"].command, decisions["direction"].command]).feedback)
+    start, hole = np.array(green.start_m), np.array(green.hole_m)
+    along = start + np.linspace(0.0, 1.0, 41)[:, None] * (hole - start)
+    truth = ROLLING_SLOPE_MPS2 * np.array([green.gradient_at(p) for p in along])
+    assert agent.planner.frame[0] == pytest.approx(list(start), abs=1e-3)  # the path's frame: the green's
+    error = agent.planner.field.base.gradient(along) - truth
+    assert np.abs(error).max() < 0.02 * np.hypot(*truth.T).max()
