@@ -4,8 +4,8 @@ Beyond the thesis's five states: a real robot can look at the green before it pu
 does. `ElevationMap` is such a survey, heights on a coarse square grid with the sensor's noise,
 in the frame the agent plans in (its origin at the ball's start, x and y as the green's).
 `MappedGreen` turns it into what the planner rolls balls on (the same interface as
-controllers.roll_model.HillPrior): H = 5/7 g h, the rolling ball's slope term, from the map's
-heights smoothed against the noise and differenced, sampled bilinearly.
+controllers.roll_model.HillPrior): H = 5/7 g h, the rolling ball's slope term, from a smooth
+surface fitted through the map's noisy heights, differenced, sampled bilinearly.
 """
 
 from __future__ import annotations
@@ -39,30 +39,36 @@ class ElevationMap:
         object.__setattr__(self, "heights_m", heights)
 
 
-def gaussian_smoothed(heights: np.ndarray, sigma_cells: float) -> np.ndarray:
-    """`heights` convolved with a Gaussian of `sigma_cells` along each axis, edges continued with their
-    last value (0: unchanged). Separable sums of products, no FFT: the same bits on every CPU."""
-    if sigma_cells <= 0:
+FIT_RIDGE = 1e-3  # on the bumps' weights: enough to keep the fit of a bump the map barely covers tame
+
+
+def _bumps(cells: int, spacing_cells: float) -> np.ndarray:
+    """(cells, bumps): Gaussian bumps as wide as their spacing, from one spacing before the first cell to
+    one spacing past the last, at each cell of one axis."""
+    centres = np.arange(-spacing_cells, cells - 1 + 2 * spacing_cells, spacing_cells)
+    return np.exp(-0.5 * ((np.arange(cells)[:, None] - centres[None, :]) / spacing_cells) ** 2)
+
+
+def bump_fitted(heights: np.ndarray, spacing_cells: float) -> np.ndarray:
+    """`heights` fitted by ridge least squares with a tensor product of Gaussian bumps `spacing_cells`
+    apart (By W Bxᵀ, each axis's fit (BᵀB + FIT_RIDGE I)⁻¹ Bᵀ applied in turn): a smooth surface
+    through noisy cells, each bump averaging the noise of about spacing_cells² of them. 0: unchanged."""
+    if spacing_cells <= 0:
         return heights.copy()
-    reach = int(math.ceil(3.0 * sigma_cells))
-    kernel = np.exp(-0.5 * (np.arange(-reach, reach + 1) / sigma_cells) ** 2)
-    kernel /= kernel.sum()
-    smoothed = heights
-    for axis in (0, 1):
-        padded = np.pad(smoothed, [(reach, reach) if a == axis else (0, 0) for a in (0, 1)], mode="edge")
-        length = smoothed.shape[axis]
-        smoothed = sum(weight * np.take(padded, np.arange(k, k + length), axis=axis) for k, weight in enumerate(kernel))
-    return smoothed
+    by, bx = _bumps(heights.shape[0], spacing_cells), _bumps(heights.shape[1], spacing_cells)
+    fit_y = np.linalg.solve(by.T @ by + FIT_RIDGE * np.eye(by.shape[1]), by.T)  # (bumps, rows)
+    fit_x = np.linalg.solve(bx.T @ bx + FIT_RIDGE * np.eye(bx.shape[1]), bx.T)  # (bumps, columns)
+    return by @ (fit_y @ heights @ fit_x.T) @ bx.T
 
 
 class MappedGreen:
-    """The surveyed green's slope term ∇H = 5/7 g ∇h (the map smoothed over `smoothing_m`, then central
-    differences), bilinear between cells and 0 off the map, with the stimp's rolling resistance
+    """The surveyed green's slope term ∇H = 5/7 g ∇h (the map's heights bump_fitted with bumps `fit_spacing_m`
+    apart, then central differences), bilinear between cells and 0 off the map, with the stimp's rolling resistance
     `decel_mps2`, in a frame where the ball starts at `start_m` (the map's origin is from the start);
     `lower`, `upper` bound the map there (m)."""
 
-    def __init__(self, survey: ElevationMap, *, start_m=(0.0, 0.0), smoothing_m: float, decel_mps2: float):
-        heights = gaussian_smoothed(survey.heights_m, smoothing_m / survey.cell_m)
+    def __init__(self, survey: ElevationMap, *, start_m=(0.0, 0.0), fit_spacing_m: float, decel_mps2: float):
+        heights = bump_fitted(survey.heights_m, fit_spacing_m / survey.cell_m)
         d_dy, d_dx = np.gradient(heights, survey.cell_m)
         self._gradient_grid = ROLLING_SLOPE_MPS2 * np.stack([d_dx, d_dy], axis=-1)  # (rows, columns, 2)
         self.cell_m = survey.cell_m

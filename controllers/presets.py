@@ -14,7 +14,7 @@ missing keys and wrong types are errors that name the file and the field.
                  prior_slope, prior_intercept, covariance_reset, context, context_ranges, context_words
     [planner]    (absent: none) spacing_m, ridge, smoothing, decel_prior_weight, margin_m, step_s, max_time_s, swing_span,
                  yaw_span_deg, coarse_points, fine_points, accept_cost, bias_correction, putter_launches
-    [perception] (absent: the five states alone; needs a [planner]) cell_m, noise_m, smoothing_m
+    [perception] (absent: the five states alone; needs a [planner]) cell_m, noise_m, fit_spacing_m
 """
 
 from __future__ import annotations
@@ -173,11 +173,12 @@ class PlannerConfig:
 class PerceptionConfig:
     """Beyond the five states: the green surveyed by a depth camera before the first putt on it
     (putter.task.perception), a map of heights every `cell_m` with Gaussian noise of `noise_m` per
-    cell, which the planner smooths over `smoothing_m` and plans on (controllers.elevation_map)."""
+    cell, through which the planner fits a smooth surface of Gaussian bumps `fit_spacing_m` apart and
+    plans on it (controllers.elevation_map.MappedGreen)."""
 
     cell_m: float = _within(MIN_SURVEY_CELL_M, 1.0)
     noise_m: float = _within(0.0, 0.05)
-    smoothing_m: float = _within(0.0, 2.0)
+    fit_spacing_m: float = _within(0.0, 2.0)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -313,7 +313,7 @@ class PuttingAgent:
         self.planner = None if preset.planner is None else RollPlanner(
             preset.planner, swing_limits=command_limits["strength"], yaw_limits=command_limits["direction"],
             aim_past_hole_m=preset.strength.aim_past_hole_m, source=preset.source or preset.name,
-            survey_smoothing_m=0.0 if preset.perception is None else preset.perception.smoothing_m)
+            survey_fit_spacing_m=0.0 if preset.perception is None else preset.perception.fit_spacing_m)
         self.survey: ElevationMap | None = None  # the green's, with a [perception]: given by `perceive`
 
     def perceive(self, survey: ElevationMap) -> None:

@@ -103,9 +103,9 @@ class RollPlanner:
     """Plans on one green at a time: `situation` (the observed states) changing starts afresh."""
 
     def __init__(self, config, *, swing_limits: tuple[float, float], yaw_limits: tuple[float, float],
-                 aim_past_hole_m: float, source: str = "preset", survey_smoothing_m: float = 0.0):
+                 aim_past_hole_m: float, source: str = "preset", survey_fit_spacing_m: float = 0.0):
         self.config = config
-        self.survey_smoothing_m = survey_smoothing_m  # an ElevationMap guess is smoothed over this (MappedGreen)
+        self.survey_fit_spacing_m = survey_fit_spacing_m  # an ElevationMap guess is fitted with bumps this far apart (MappedGreen)
         self.source = source  # the preset's file, named in a refusal
         self.swing_limits, self.yaw_limits = swing_limits, yaw_limits
         self.aim_past_hole_m = aim_past_hole_m
@@ -137,7 +137,7 @@ class RollPlanner:
         `guess.right_m` to its right, whose rise above the start-hole baseline is `guess.rise_m`,
         over the model's box."""
         if isinstance(guess, ElevationMap):
-            return MappedGreen(guess, start_m=start, smoothing_m=self.survey_smoothing_m,
+            return MappedGreen(guess, start_m=start, fit_spacing_m=self.survey_fit_spacing_m,
                                decel_mps2=stimp_decel_mps2(stimp_ft))
         line = hole - start
         right = np.array([line[1], -line[0]]) / np.hypot(*line)

@@ -9,7 +9,7 @@ import dm_env
 import numpy as np
 import pytest
 
-from controllers.elevation_map import ROLLING_SLOPE_MPS2, ElevationMap, MappedGreen, gaussian_smoothed
+from controllers.elevation_map import ROLLING_SLOPE_MPS2, ElevationMap, MappedGreen, bump_fitted
 from controllers.persistence import PresetMismatchError, check_preset
 from controllers.presets import PRESETS_DIR, PresetError, load_preset
 from putter.lab.experiments.runs import random_green_for, trainee
@@ -27,25 +27,25 @@ def plane(cells=(41, 31), cell_m=0.1, slope=(0.02, -0.01), origin=(-1.0, -0.5)) 
     return ElevationMap(slope[0] * x + slope[1] * y, origin, cell_m)
 
 
-def test_smoothing_keeps_a_plane_and_spreads_a_spike_as_a_unit_gaussian():
+def test_the_bump_fit_keeps_a_plane_and_averages_out_the_noise():
+    """Bumps 5 cells apart: a plane's interior (a bump's reach from the edges) within 0.2 mm of its 6 cm
+    of relief, and white noise cut to under a quarter (each bump averages about 5 x 5 cells: 1/5)."""
     ramp = plane().heights_m
-    np.testing.assert_allclose(gaussian_smoothed(ramp, 2.0)[7:-7, 7:-7], ramp[7:-7, 7:-7], atol=1e-15)
-    np.testing.assert_array_equal(gaussian_smoothed(ramp, 0.0), ramp)
-    spike = np.zeros((41, 41))
-    spike[20, 20] = 1.0
-    smoothed = gaussian_smoothed(spike, 2.0)
-    assert smoothed.sum() == pytest.approx(1.0, abs=1e-12)
-    # exp(-d^2 / 2 sigma^2) over its sum: one cell off the centre on an axis, exp(-1/8) of the centre
-    assert smoothed[20, 21] / smoothed[20, 20] == pytest.approx(np.exp(-1 / 8), rel=1e-12)
+    np.testing.assert_array_equal(bump_fitted(ramp, 0.0), ramp)
+    assert np.abs(bump_fitted(ramp, 5.0) - ramp)[6:-6, 6:-6].max() < 2e-4
+    noise = np.random.default_rng(0).normal(0.0, 0.002, (71, 51))
+    assert bump_fitted(noise, 5.0).std() < 0.25 * noise.std()
 
 
 def test_a_mapped_plane_s_slope_is_five_sevenths_g_times_its_gradient_and_zero_off_the_map():
-    mapped = MappedGreen(plane(), smoothing_m=0.2, decel_mps2=0.5)
-    inside = np.array([[0.0, 0.5], [0.33, 1.27], [0.9, 2.0]])  # 0.6 m (3 smoothing widths) inside its edges
-    np.testing.assert_allclose(mapped.gradient(inside), ROLLING_SLOPE_MPS2 * np.array([[0.02, -0.01]] * 3), rtol=1e-9)
+    mapped = MappedGreen(plane(), fit_spacing_m=0.5, decel_mps2=0.5)
+    inside = np.array([[0.0, 0.5], [0.33, 1.27], [0.9, 2.0]])  # 0.6 m (a bump and more) inside its edges
+    np.testing.assert_allclose(mapped.gradient(inside), ROLLING_SLOPE_MPS2 * np.array([[0.02, -0.01]] * 3), rtol=0.03)
     np.testing.assert_array_equal(mapped.gradient(np.array([[-1.5, 0.0], [0.0, 3.6]])), 0.0)
     np.testing.assert_allclose(mapped.lower, [-1.0, -0.5])
     np.testing.assert_allclose(mapped.upper, [2.0, 3.5])
+    np.testing.assert_allclose(MappedGreen(plane(), start_m=(2.0, 1.0), fit_spacing_m=0.5, decel_mps2=0.5).lower,
+                               [1.0, 0.5])  # the map's origin is from the start
 
 
 def test_a_map_that_is_not_a_grid_of_heights_is_refused():
@@ -72,18 +72,23 @@ def test_the_survey_reads_the_green_s_heights_from_the_start_with_its_noise():
 
 
 def test_a_mapped_random_green_is_its_true_slope():
-    """Noise-free and unsmoothed, the map's slope along the putt's line is the green's own 5/7 g ∇h
-    (putter.world.greens.Green.gradient_at) within 2 % of the hill's steepest slope there: the 10 cm
-    cells' error on a hill at least 0.6 m wide."""
+    """Along the putt's line the map's slope is the green's own 5/7 g ∇h (putter.world.greens.Green.gradient_at):
+    noise-free and not fitted, within 2 % of the hill's steepest slope there (the 10 cm cells' error on a
+    hill at least 0.6 m wide); with 2 mm of noise, the raw map is off by over 30 %, the fit within 10 %."""
     green = random_green_for(11)
-    mapped = MappedGreen(survey(green, cell_m=0.1, noise_m=0.0, rng=np.random.default_rng(0)), smoothing_m=0.0,
-                         decel_mps2=0.5)
     start, hole = np.array(green.start_m), np.array(green.hole_m)
     along = start + np.linspace(0.0, 1.0, 41)[:, None] * (hole - start)
     truth = ROLLING_SLOPE_MPS2 * np.array([green.gradient_at(p) for p in along])
     steepest = np.hypot(*truth.T).max()
     assert steepest > 0.05  # a real hill (rise over run 0.7 %+)
-    assert np.abs(mapped.gradient(along - start) - truth).max() < 0.02 * steepest
+
+    def error(noise_m, fit_spacing_m):
+        mapped = MappedGreen(survey(green, cell_m=0.1, noise_m=noise_m, rng=np.random.default_rng(0)),
+                             fit_spacing_m=fit_spacing_m, decel_mps2=0.5)
+        return np.abs(mapped.gradient(along - start) - truth).max() / steepest
+
+    assert error(0.0, 0.0) < 0.02
+    assert error(0.002, 0.0) > 0.3 and error(0.002, 0.5) < 0.1
 
 
 def test_the_perceived_preset_is_tuned_with_a_camera():
@@ -95,9 +100,9 @@ def test_the_perceived_preset_is_tuned_with_a_camera():
 
 
 @pytest.mark.parametrize("table, problem", [
-    ("cell_m = 0.001\nnoise_m = 0.002\nsmoothing_m = 0.2", "perception.cell_m: must lie in [0.01, 1]"),
-    ("cell_m = 0.1\nnoise_m = 0.002", "perception.smoothing_m: missing"),
-    ("cell_m = 0.1\nnoise_m = -1.0\nsmoothing_m = 0.2", "perception.noise_m: must lie in [0, 0.05]"),
+    ("cell_m = 0.001\nnoise_m = 0.002\nfit_spacing_m = 0.5", "perception.cell_m: must lie in [0.01, 1]"),
+    ("cell_m = 0.1\nnoise_m = 0.002", "perception.fit_spacing_m: missing"),
+    ("cell_m = 0.1\nnoise_m = -1.0\nfit_spacing_m = 0.5", "perception.noise_m: must lie in [0, 0.05]"),
 ])
 def test_a_bad_perception_table_names_its_field(tmp_path, table, problem):
     text = (PRESETS_DIR / "perceived.toml").read_text()
@@ -110,7 +115,7 @@ def test_a_bad_perception_table_names_its_field(tmp_path, table, problem):
 def test_perception_without_a_planner_is_refused(tmp_path):
     text = (PRESETS_DIR / "thesis_1x1.toml").read_text()
     path = tmp_path / "camera_only.toml"
-    path.write_text(text + "\n[perception]\ncell_m = 0.1\nnoise_m = 0.0\nsmoothing_m = 0.0\n")
+    path.write_text(text + "\n[perception]\ncell_m = 0.1\nnoise_m = 0.0\nfit_spacing_m = 0.0\n")
     with pytest.raises(PresetError, match=f"{path}: perception: needs a \\[planner\\]"):
         load_preset(path)
 
@@ -177,7 +182,7 @@ def test_after_a_putt_the_slope_model_stands_on_the_map_where_the_green_is():
     green = random_green_for(10)
     preset = load_preset("perceived")
     env, agent = trainee(green, dataclasses.replace(
-        preset, perception=dataclasses.replace(preset.perception, noise_m=0.0, smoothing_m=0.0)), 0, max_putts=2)
+        preset, perception=dataclasses.replace(preset.perception, noise_m=0.0, fit_spacing_m=0.0)), 0, max_putts=2)
     agent.perceive(env.survey)
     env.reset()
     decisions = agent.act(env.states)
