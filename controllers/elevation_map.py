@@ -62,10 +62,10 @@ def bump_fitted(heights: np.ndarray, spacing_cells: float) -> np.ndarray:
 
 
 class MappedGreen:
-    """The surveyed green's slope term ∇H = 5/7 g ∇h (the map's heights bump_fitted with bumps `fit_spacing_m`
-    apart, then central differences), bilinear between cells and 0 off the map, with the stimp's rolling resistance
-    `decel_mps2`, in a frame where the ball starts at `start_m` (the map's origin is from the start);
-    `lower`, `upper` bound the map there (m)."""
+    """The surveyed green's slope term ∇H = 5/7 g ∇h of a = -∇H - c v/|v| (controllers.roll_model): the
+    map's heights bump_fitted with bumps `fit_spacing_m` apart, then central differences, bilinear
+    between cells and 0 off the map; c is the stimp's `decel_mps2`. The frame is one where the ball
+    starts at `start_m` (the map's origin is from the start); `lower`, `upper` bound the map there (m)."""
 
     def __init__(self, survey: ElevationMap, *, start_m=(0.0, 0.0), fit_spacing_m: float, decel_mps2: float):
         heights = bump_fitted(survey.heights_m, fit_spacing_m / survey.cell_m)

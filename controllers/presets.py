@@ -180,6 +180,11 @@ class PerceptionConfig:
     noise_m: float = _within(0.0, 0.05)
     fit_spacing_m: float = _within(0.0, 2.0)
 
+    def __post_init__(self):
+        if 0.0 < self.fit_spacing_m < self.cell_m:  # more bumps than cells: an ill-posed fit, and its matrices grow
+            raise ValueError(f"fit_spacing_m: must be 0 (no fit) or at least cell_m ({self.cell_m:g}), "
+                             f"got {self.fit_spacing_m:g}")
+
 
 @dataclasses.dataclass(frozen=True)
 class Preset:

@@ -105,7 +105,7 @@ class RollPlanner:
     def __init__(self, config, *, swing_limits: tuple[float, float], yaw_limits: tuple[float, float],
                  aim_past_hole_m: float, source: str = "preset", survey_fit_spacing_m: float = 0.0):
         self.config = config
-        self.survey_fit_spacing_m = survey_fit_spacing_m  # an ElevationMap guess is fitted with bumps this far apart (MappedGreen)
+        self.survey_fit_spacing_m = survey_fit_spacing_m  # a survey's bumps are this far apart (MappedGreen)
         self.source = source  # the preset's file, named in a refusal
         self.swing_limits, self.yaw_limits = swing_limits, yaw_limits
         self.aim_past_hole_m = aim_past_hole_m
@@ -298,7 +298,8 @@ class RollPlanner:
         start, hole = np.asarray(start_xy, float), np.asarray(hole_xy, float)
         self._check_model_size(np.abs(hole - start) + 2 * self.config.margin_m)  # this green's model, refused early
         kept = self.frame, self.field, self.launches_here
-        self.frame, self.field = (start.tolist(), hole.tolist(), float(stimp_ft)), self._prior(start, hole, stimp_ft, guess)
+        self.frame = (start.tolist(), hole.tolist(), float(stimp_ft))
+        self.field = self._prior(start, hole, stimp_ft, guess)
         self.launches_here = 0
         try:
             best, cost = self._refined_search((math.log(swing_radps), yaw_deg), Target(np.zeros(2)))

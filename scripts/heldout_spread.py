@@ -55,17 +55,15 @@ def read_run(directory: Path) -> tuple[str, int, Path]:
     return preset, agent_seed, trained
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("directory", type=Path, help="a `putter experiment generalize` results directory")
-    parser.add_argument("--bases", default="20000,30000,40000,50000", help="comma-separated seed bases")
+def add_set_arguments(parser: argparse.ArgumentParser, *, bases: str) -> None:
+    """--bases (default `bases`), --greens and --workers: which sets of greens, played on how many processes."""
+    parser.add_argument("--bases", default=bases, help="comma-separated seed bases")
     parser.add_argument("--greens", type=int, default=200, help="greens a set (a multiple of 4)")
     parser.add_argument("--workers", type=int, default=2)
-    args = parser.parse_args()
-    try:
-        preset, agent_seed, trained = read_run(args.directory)
-    except ValueError as error:
-        parser.error(str(error))  # one line, exit code 2
+
+
+def parsed_bases(parser: argparse.ArgumentParser, args) -> list[int]:
+    """The --bases as integers, with --greens and --workers checked; parser.error (one line, exit code 2) if not."""
     try:
         bases = [int(b) for b in args.bases.split(",")]
     except ValueError:
@@ -74,9 +72,27 @@ def main() -> None:
         parser.error(f"--greens: {args.greens} is not a positive multiple of 4")
     if args.workers < 1:
         parser.error(f"--workers: {args.workers} is not a positive integer")
+    return bases
+
+
+def table_header(first_column: str) -> str:
+    """A Markdown table's head: `first_column`, the length bins, all."""
+    return (f"| {first_column} | " + " | ".join(f"{low:g}-{high:g} m" for low, high in BINS_M) + " | all |\n"
+            + "|---" * (len(BINS_M) + 2) + "|")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("directory", type=Path, help="a `putter experiment generalize` results directory")
+    add_set_arguments(parser, bases="20000,30000,40000,50000")
+    args = parser.parse_args()
+    try:
+        preset, agent_seed, trained = read_run(args.directory)
+    except ValueError as error:
+        parser.error(str(error))  # one line, exit code 2
+    bases = parsed_bases(parser, args)
     print(f"{trained} ({preset}, agent seed {agent_seed}); first putt holed of {args.greens // 4} greens a bin")
-    print("| seed base | " + " | ".join(f"{low:g}-{high:g} m" for low, high in BINS_M) + " | all |")
-    print("|---" * (len(BINS_M) + 2) + "|")
+    print(table_header("seed base"))
     with get_context("spawn").Pool(args.workers) as pool:
         for base in bases:
             play = functools.partial(first_putt_holed, base=base, preset=preset, agent_seed=agent_seed, trained=trained)

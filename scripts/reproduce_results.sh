@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Every learning experiment behind docs/RESULTS.md (sections 2 and 3: the thesis, and the agent against its peers),
 # with its seeds (seeds 0..runs-1, or from --first-seed). Each command resumes where it stopped
-# when run again; the results go to runs/NAME/. On a 2-core machine the experiments took about 27 minutes
-# in all (the sum of their wall times), the held-out spread about 3 more, the four deep-RL peers about 8 more.
+# when run again; the results go to runs/NAME/. On a 2-core machine the experiments took about 36 minutes
+# in all (the sum of their wall times), the two held-out spreads about 7 more, the perceived preset's fit
+# sweep about 10 more, the four deep-RL peers about 8 more.
 # Usage: scripts/reproduce_results.sh [WORKERS]
 set -euo pipefail
 workers="${1:-2}"
@@ -12,15 +13,21 @@ run table5 --runs 500 --out runs/table5
 run generalize --runs 200 --out runs/generalize
 run generalize --preset general --runs 200 --out runs/generalize_general
 python scripts/heldout_spread.py runs/generalize --bases 20000,30000,40000,50000,60000 --workers "$workers"
+run generalize --preset perceived --runs 200 --out runs/generalize_perceived
+python scripts/heldout_spread.py runs/generalize_perceived --bases 20000,30000,40000,50000,60000 --workers "$workers"
+python scripts/perception_fit.py --bases 30000,40000 --spacings 0,0.3,0.4,0.5,0.6,0.7,0.8 --workers "$workers"
+python scripts/perception_fit.py --bases 30000,40000 --spacings 0,0.5 --noise-m 0 --workers "$workers"
 run table6 --runs 500 --episodes 1 --out runs/table6
 run table5 --runs 500 --first-seed 500 --episodes 1 --out runs/table5_seeds500
 run table6 --runs 500 --first-seed 500 --episodes 1 --out runs/table6_seeds500
 run one_by_one --runs 50 --episodes 5 --out runs/one_by_one
 run transfer --runs 20 --episodes 5 --max-putts 300 --out runs/transfer
 run table5 --preset tuned --runs 1000 --episodes 1 --out runs/tuned
+run table5 --preset perceived --runs 1000 --episodes 1 --out runs/perceived
 run baselines --runs 20 --out runs/baselines  # cma_es and bayes_opt: pip install -e '.[peers]'
 run baselines --runs 50 --methods integrated,golfer --out runs/baselines50
 run baselines --runs 200 --out runs/baselines200
+run baselines --runs 200 --methods integrated --preset perceived --out runs/baselines200_perceived
 run oracle --runs 20 --out runs/oracle
 run oracle --runs 200 --out runs/oracle200
 run table4 --runs 6 --episodes 1 --out runs/table4

@@ -103,6 +103,8 @@ def test_the_perceived_preset_is_tuned_with_a_camera():
     ("cell_m = 0.001\nnoise_m = 0.002\nfit_spacing_m = 0.5", "perception.cell_m: must lie in [0.01, 1]"),
     ("cell_m = 0.1\nnoise_m = 0.002", "perception.fit_spacing_m: missing"),
     ("cell_m = 0.1\nnoise_m = -1.0\nfit_spacing_m = 0.5", "perception.noise_m: must lie in [0, 0.05]"),
+    ("cell_m = 0.1\nnoise_m = 0.002\nfit_spacing_m = 0.05",
+     "perception.fit_spacing_m: must be 0 (no fit) or at least cell_m"),
 ])
 def test_a_bad_perception_table_names_its_field(tmp_path, table, problem):
     text = (PRESETS_DIR / "perceived.toml").read_text()

@@ -14,7 +14,7 @@ import numpy as np
 
 from controllers.elevation_map import ElevationMap
 
-SURVEY_STREAM = 1  # a run's survey noise: default_rng([its seed, SURVEY_STREAM]), apart from the agent's default_rng(seed)
+SURVEY_STREAM = 1  # a survey's noise: default_rng([*its seed, SURVEY_STREAM]), apart from the agent's stream
 
 
 def survey_cells(size_m, cell_m: float) -> tuple[int, int]:
