@@ -17,6 +17,7 @@ from dm_control.suite import base
 from dm_env import test_utils
 
 import putter.suite
+from putter.task.perception import survey as putter_survey
 from putter.task.env import PuttingEnv
 from putter.world.rules import BALL_DIAMETER_M, BALL_RADIUS_M, CUP_RADIUS_M
 from putter.world.scene import BACKSWING_RAD
@@ -52,11 +53,15 @@ def test_the_pieces_are_dm_controls():
     assert env.physics.data.ptr is env.physics.simulator.data
 
 
-def test_the_same_timesteps_as_putter_env():
-    """Holes, misses, off the green and truncation: step for step what putter.task.env gives."""
+@pytest.mark.parametrize("surveyed", [False, True], ids=["states", "with a survey"])
+def test_the_same_timesteps_as_putter_env(surveyed):
+    """Holes, misses, off the green and truncation: step for step what putter.task.env gives, and with
+    a survey the same elevation map in every observation."""
     green = flat_green()
-    suite_env = putter.suite.load(green=green, max_putts=3)
-    dm_env_ = PuttingEnv(green, max_putts=3, simulator=PuttSimulator(green))
+    survey = putter_survey(green, cell_m=0.1, noise_m=0.002, rng=np.random.default_rng(3)) if surveyed else None
+    suite_env = putter.suite.load(green=green, max_putts=3, survey=survey)
+    dm_env_ = PuttingEnv(green, max_putts=3, simulator=PuttSimulator(green), survey=survey)
+    assert ("elevation_map_m" in suite_env.observation_spec()) == surveyed
     actions = [SHORT, HOLED, None, OFF_GREEN, *MISSES[1:3], None, MISSES[3]]
     for action in actions:
         if action is None:

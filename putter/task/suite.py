@@ -32,6 +32,7 @@ from dm_control.suite import base
 from mujoco import mj_forward
 
 from controllers.conventions import bearing_deg
+from controllers.elevation_map import ElevationMap
 from putter.world.greens import as_green
 from putter.task.rewards import RewardShape
 from putter.world.sim import PuttResult, PuttSimulator
@@ -166,10 +167,12 @@ class Environment(control.Environment):
 
 
 def load(green="single_hill", *, reward_shape: RewardShape = RewardShape(), max_putts: int = 1000,
-         random=None, flat_observation: bool = False) -> Environment:
+         random=None, flat_observation: bool = False, survey: ElevationMap | None = None) -> Environment:
     """The putting environment on `green`: a bundled green's name, a sidecar path or a
-    putter.world.greens.Green. `random` seeds the task's RandomState (the task itself draws nothing)."""
+    putter.world.greens.Green. `random` seeds the task's RandomState (the task itself draws nothing).
+    `survey` (putter.task.perception.survey of the same green: the `perceived` preset's depth camera)
+    puts its elevation map in every observation, as putter.task.env's does."""
     green = as_green(green)
-    task = Putt(PuttTask(green, reward_shape=reward_shape, max_putts=max_putts), random=random)
+    task = Putt(PuttTask(green, reward_shape=reward_shape, max_putts=max_putts, survey=survey), random=random)
     physics = Physics(PuttSimulator(green, result_cache_size=0))
     return Environment(physics, task, flat_observation=flat_observation)
