@@ -12,7 +12,7 @@ import pytest
 from controllers.elevation_map import ROLLING_SLOPE_MPS2, ElevationMap, MappedGreen, bump_fitted
 from controllers.persistence import PresetMismatchError, check_preset
 from controllers.presets import PRESETS_DIR, PresetError, load_preset
-from putter.lab.experiments.runs import random_green_for, trainee
+from putter.lab.experiments.runs import random_green_for, train_on, trainee
 from putter.lab.training import make_agent, make_env
 from putter.task.perception import survey, survey_cells
 from putter.world.sim import PuttSimulator
@@ -195,3 +195,22 @@ def test_after_a_putt_the_slope_model_stands_on_the_map_where_the_green_is():
     assert agent.planner.frame[0] == pytest.approx(list(start), abs=1e-3)  # the path's frame: the green's
     error = agent.planner.field.base.gradient(along) - truth
     assert np.abs(error).max() < 0.02 * np.hypot(*truth.T).max()
+
+
+def test_a_recording_shows_the_survey_on_the_green_with_its_noise(tmp_path):
+    """Recorded training logs the map at world/<green>/survey: a point per cell, standing on the green's
+    surface (plus the lift that keeps it visible) within the survey's 2 mm of noise."""
+    from putter.views.recording import Recorder, read_component
+    from putter.views.recording.geometry import SURVEY_LIFT_M
+
+    green = random_green_for(10)
+    with Recorder.open(rrd=tmp_path / "perceived.rrd") as recorder:
+        train_on(green, load_preset("perceived"), 0, episodes=1, max_putts=1, recorder=recorder)
+    _, rows = read_component(tmp_path / "perceived.rrd", f"world/{green.name}/survey", "Points3D:positions",
+                             index=None)
+    positions = np.array(rows[0])
+    assert positions.shape == (71 * 51, 3)
+    assert positions[:, :2].min(axis=0) == pytest.approx([0.0, 0.0]) and positions[:, :2].max(axis=0) == pytest.approx(
+        green.size_m)
+    error = positions[:, 2] - SURVEY_LIFT_M - green.height_at(positions[:, :2].astype(float))
+    assert np.abs(error.mean()) < 2e-4 and error.std() == pytest.approx(0.002, rel=0.05)

@@ -207,7 +207,7 @@ def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_p
         with recorder if recorder is not None else contextlib.nullcontext():
             write_run_config(out, config)  # only once everything above has been accepted
             if recorder is not None:
-                recorder.log_green(green, simulator.scene)
+                recorder.log_green(green, simulator.scene, survey=env.survey)
             result = _train_into(out, env, agent, done, recorder=recorder, episodes=episodes,
                                  progress=sys.stderr.isatty() if progress is None else progress)
         if save is not None:

@@ -134,14 +134,14 @@ class PuttEnv(gymnasium.Env):
         self._episode += 1
         green = self.green
         self.simulator.address(bearing_deg(np.subtract(green.hole_m, green.start_m)))
-        if self._recorder is not None and not self._green_logged:
-            self._recorder.log_green(green, self.simulator.scene)
-            self._green_logged = True
         info = {"green": green.name, "putt_length_m": float(green.putt_length_m),
                 "start_m": np.array(green.start_m, float), "hole_m": np.array(green.hole_m, float)}
         if self._survey_options is not None:
             self._survey = survey(green, rng=self.np_random, **self._survey_options)
             info["elevation_map_origin_m"] = np.array(self._survey.origin_m, float)
+        if self._recorder is not None and not self._green_logged:  # with the green's first survey
+            self._recorder.log_green(green, self.simulator.scene, survey=self._survey)
+            self._green_logged = True
         return self._observation(), info
 
     def _new_episode(self) -> None:

@@ -73,7 +73,7 @@ def train_on(green, preset, agent_seed: int, *, episodes: int, max_putts: int, a
              recorder=None, survey_seed=None):
     env, agent = trainee(green, preset, agent_seed, max_putts=max_putts, agent=agent, survey_seed=survey_seed)
     if recorder is not None:
-        recorder.log_green(green, env.simulator.scene)
+        recorder.log_green(green, env.simulator.scene, survey=env.survey)
     return run_training(env, agent, episodes=episodes, putt_log=putt_log, recorder=recorder), agent, env
 
 

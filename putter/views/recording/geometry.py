@@ -134,6 +134,30 @@ def log_green_static(rr, log, *, root: str, key: str, green, scene, offset_x_m: 
         static=True)
 
 
+SURVEY_LIFT_M = 0.005  # the survey's points float this far above the surface, to be seen on it
+SURVEY_ERROR_SCALE_M = 0.005  # a point this far above (below) the true surface is full red (blue)
+
+
+def survey_points(green, survey) -> tuple[np.ndarray, np.ndarray]:
+    """(positions (N, 3), colours (N, 3)) of a depth camera's map of `green` (an ElevationMap, its origin
+    from the start): each cell at its surveyed height plus SURVEY_LIFT_M, coloured by its error against the
+    green's own surface, white where none, red above and blue below it, full at SURVEY_ERROR_SCALE_M."""
+    rows, columns = survey.heights_m.shape
+    x, y = np.meshgrid(np.arange(columns) * survey.cell_m, np.arange(rows) * survey.cell_m, indexing="xy")
+    xy = np.stack([x, y], axis=-1).reshape(-1, 2) + np.asarray(green.start_m, float) + survey.origin_m
+    heights = survey.heights_m.reshape(-1)
+    error = np.clip((heights - green.height_at(xy)) / SURVEY_ERROR_SCALE_M, -1.0, 1.0)
+    fade = (255 * (1.0 - np.abs(error))).astype(np.uint8)
+    colors = np.stack([np.where(error > 0, 255, fade), fade, np.where(error < 0, 255, fade)], axis=-1)
+    return np.column_stack([xy, heights + SURVEY_LIFT_M]), colors
+
+
+def log_survey_static(rr, log, *, root: str, green, survey) -> None:
+    """Log the depth camera's map of `green` as static points at `root`/survey (survey_points)."""
+    positions, colors = survey_points(green, survey)
+    log(f"{root}/survey", rr.Points3D(positions, colors=colors, radii=0.25 * survey.cell_m), static=True)
+
+
 def _log_arm_geometry(rr, log, root: str, model) -> None:
     """The arm bodies' geoms (boxes, cylinders, capsules, spheres), each in its body's frame."""
     import mujoco

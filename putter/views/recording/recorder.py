@@ -71,7 +71,7 @@ import numpy as np
 from putter.views.recording.blueprint import build_blueprint
 from putter.views.recording.destinations import check_destinations, open_stream
 from putter.views.recording.entities import OUTCOMES, PART_COLORS, RecordingError, outcome_of, path_part
-from putter.views.recording.geometry import ARM_BODIES, log_green_static, xyzw
+from putter.views.recording.geometry import ARM_BODIES, log_green_static, log_survey_static, xyzw
 
 PUTT_GAP_S = 0.5  # sim_time between two recorded putts
 MAX_PENDING_PUTTS = 20  # per-sample poses are sent in batches of up to this many putts...
@@ -198,10 +198,12 @@ class Recorder:
             rr.AnnotationInfo(id=cid, label=label, color=color) for cid, label, color in OUTCOMES.values()]),
             static=True)
 
-    def log_green(self, green, scene) -> str:
+    def log_green(self, green, scene, *, survey=None) -> str:
         """Log `green` (a putter.world.greens.Green) and its compiled `scene` (PuttSimulator.scene) as static
-        data under world/<g>, and make it the green later putts are drawn on. Logging the same green
-        again only switches back to it. Returns the entity root, e.g. "world/single_hill"."""
+        data under world/<g>, and make it the green later putts are drawn on; with its `survey` (the
+        depth camera's controllers.elevation_map.ElevationMap), the map too, at world/<g>/survey
+        (log_survey_static). Logging the same green again only switches back to it. Returns the entity
+        root, e.g. "world/single_hill"."""
         fingerprint = _green_fingerprint(green)
         key = path_part(green.name)
         if self._fingerprints.get(key) not in (None, fingerprint):
@@ -219,6 +221,8 @@ class Recorder:
         self._current = entry
         log_green_static(self._rr, self.stream.log, root=entry.root, key=key, green=green, scene=scene,
                          offset_x_m=entry.offset_x_m)
+        if survey is not None:
+            log_survey_static(self._rr, self.stream.log, root=entry.root, green=green, survey=survey)
         if first:
             self._send_blueprint()
         return entry.root
