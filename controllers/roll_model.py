@@ -111,14 +111,14 @@ def bilinear(grid, lower_m, cell_m: float, points) -> np.ndarray:
 class SlopeField:
     """H(p) = H₀(p) + Σ w_k exp(-|p - c_k|² / 2s²) over a square grid of centres c_k (spacing s),
     fitted with the rolling resistance c to a = -∇H(p) - c v̂ by ridge least squares (`ridge` on
-    the weights). H₀ is the `base` guess (a HillPrior; none: 0): the bumps fit what the paths say
-    differs from it, and where no path has been the model is the guess, so the hill's curvature
-    across a lone path (how balls aimed beside it diverge) comes from the guess, not from a flat
-    extrapolation. Normal equations accumulate, so a fit costs one small solve however many paths."""
+    the weights). H₀ is the `base` guess (a HillPrior, or a survey's elevation_map.MappedGreen; none:
+    0): the bumps fit what the paths say differs from it, and where no path has been the model is
+    the guess, so the hill's curvature across a lone path (how balls aimed beside it diverge) comes
+    from the guess, not from a flat extrapolation. Normal equations accumulate, so a fit costs one small solve however many paths."""
 
     def __init__(self, lower_m, upper_m, *, spacing_m: float, ridge: float, smoothing: float,
                  decel_prior_mps2: float, decel_prior_weight: float, grid_cell_m: float = GRID_CELL_M,
-                 base: "HillPrior | None" = None):
+                 base=None):
         self.lower, self.upper = np.asarray(lower_m, float), np.asarray(upper_m, float)
         self.base = base
         self.spacing_m = spacing_m
