@@ -369,8 +369,11 @@ def holds(passed) -> bool:
 
 def held_command(passes, origin, *, model_slope, yaw_limits) -> tuple[float, float] | None:
     """After the last of `passes` ([log swing, yaw, strength, side, speed] per putt), made with
-    `origin` (log swing, yaw), when it `holds`: the same swing, re-aimed from the held pass at this
-    swing nearest the hole along the side's slope b, within HOLD_STEP_DEG and `yaw_limits`. b is
+    `origin` (log swing, yaw), when it `holds`: the same swing, re-aimed within HOLD_STEP_DEG and
+    `yaw_limits`. When the held passes at this swing lie on both sides of the hole, to where the line
+    between the nearest on either side crosses it (regula falsi: re-aimed from one pass along a line
+    through all of them, the putt can land where the pass stays off on the other side, and every re-aim
+    after it the same). Otherwise from the held pass nearest the hole along the side's slope b. b is
     `model_slope()` (m per degree of yaw, the model's) unless the held passes spread over
     HOLD_SPREAD_DEG of yaw and agree with its sign: then it is the slope of the line through them.
     From their centroid, a line that does not quite fit near the hole re-aims each putt by less than
@@ -394,8 +397,13 @@ def held_command(passes, origin, *, model_slope, yaw_limits) -> tuple[float, flo
             slope = measured
     if abs(slope) < 1e-6:
         return None
-    nearest = int(np.argmin(np.abs(sides)))
-    yaw = yaws[nearest] - sides[nearest] / slope
+    left, right = sides > 0, sides < 0
+    if left.any() and right.any():  # the held passes straddle the hole: between the nearest on either side
+        a, b = (int(np.flatnonzero(side)[np.argmin(np.abs(sides[side]))]) for side in (left, right))
+        yaw = yaws[a] + (yaws[b] - yaws[a]) * sides[a] / (sides[a] - sides[b])
+    else:
+        nearest = int(np.argmin(np.abs(sides)))
+        yaw = yaws[nearest] - sides[nearest] / slope
     yaw = float(np.clip(np.clip(yaw, origin[1] - HOLD_STEP_DEG, origin[1] + HOLD_STEP_DEG), *yaw_limits))
     if swing == origin[0] and abs(yaw - origin[1]) < 1e-4:
         return None

@@ -173,14 +173,30 @@ def test_a_held_pass_is_re_aimed_from_the_pass_nearest_the_hole():
     """Seed 506's held passes at 1.4 m/s (0.29 m hill): two wide ones, then three creeping towards the
     hole. The line through all of them (-1.19 m/deg) does not quite fit near the hole: from the
     passes' centroid it re-aims to 93.475, 0.005 deg past the last (each pass there pulls the centroid
-    back, and the next four putts crept 6, 4, 3, 2 cm off the centre); from the nearest pass it
-    re-aims 0.03 deg on, to where that pass's side of 4 cm is gone."""
+    back, and the next four putts crept 6, 4, 3, 2 cm off the centre). Without a pass on the hole's
+    other side, it re-aims from the nearest pass along that line, 0.03 deg on, to where its side of
+    4 cm is gone; with the wide pass on the other side it re-aims between the two nearest on either side."""
     yaws, sides = [92.89, 93.79, 93.43, 93.45, 93.47], [0.66, -0.44, 0.09, 0.06, 0.04]
     passes = [[0.8, yaw, 1.5, side, 1.4] for yaw, side in zip(yaws, sides)]
     slope = np.polyfit(yaws, sides, 1)[0]
     assert slope == pytest.approx(-1.195, abs=1e-3)
     assert np.mean(yaws) - np.mean(sides) / slope == pytest.approx(93.475, abs=1e-3)  # the centroid's re-aim
-    assert held(passes, (0.8, 93.47))[1] == pytest.approx(93.47 - 0.04 / slope) == pytest.approx(93.5035, abs=1e-4)
+    one_side = [p for p in passes if p[3] > 0]
+    one_side_slope = np.polyfit(yaws[:1] + yaws[2:], sides[:1] + sides[2:], 1)[0]
+    assert held(one_side, (0.8, 93.47))[1] == pytest.approx(93.47 - 0.04 / one_side_slope)
+    assert held(passes, (0.8, 93.47))[1] == pytest.approx(93.47 + 0.32 * 0.04 / 0.48) == pytest.approx(93.4967,
+                                                                                                       abs=1e-4)
+
+
+def test_held_passes_either_side_of_the_hole_are_re_aimed_between_the_nearest_two():
+    """A ridge's held passes (validation green 30000 + 95, 6.1 m): a wide one at 62.351 deg (+0.647 m), one
+    at 62.975 (+0.061 m), then one at 63.040 (-0.087 m). Re-aimed from the nearest pass along the line
+    through all three (-1.02 m/deg) the putt goes to 63.035, where the pass stays 7 cm off, and so does
+    each of the five re-aims after it; between the two nearest passes either side of the hole
+    it goes to 62.975 + 0.065 x 0.061 / 0.148 = 63.0017 deg."""
+    passes = [[0.8, yaw, 1.5, side, 1.3] for yaw, side in ((62.351, 0.647), (62.975, 0.061), (63.0397, -0.087))]
+    assert held(passes, (0.8, 63.0397))[1] == pytest.approx(62.975 + 0.0647 * 0.061 / 0.148) == pytest.approx(
+        63.0017, abs=1e-4)
 
 
 def test_a_held_swing_that_falls_short_is_nudged_up():
