@@ -181,6 +181,10 @@ class PerceptionConfig:
     fit_spacing_m: float = _within(0.0, 2.0)
 
     def __post_init__(self):
+        for field in dataclasses.fields(self):  # checked here too, for what builds one outside a preset (putter.gym)
+            problem = _range_problem(getattr(self, field.name), field.metadata["range"])
+            if problem:
+                raise ValueError(f"{field.name}: {problem}")
         if 0.0 < self.fit_spacing_m < self.cell_m:  # more bumps than cells: an ill-posed fit, and its matrices grow
             raise ValueError(f"fit_spacing_m: must be 0 (no fit) or at least cell_m ({self.cell_m:g}), "
                              f"got {self.fit_spacing_m:g}")

@@ -51,11 +51,10 @@ def main() -> None:
         spacings = [float(s) for s in args.spacings.split(",")]
     except ValueError:
         parser.error(f"--spacings: {args.spacings!r} is not a comma-separated list of numbers")
-    if not all(0.0 <= spacing <= 2.0 for spacing in spacings):
-        parser.error(f"--spacings: each must lie in [0, 2] m (the preset's fit_spacing_m), got {args.spacings}")
-    if not 0.0 <= args.noise_m <= 0.05:
-        parser.error(f"--noise-m: must lie in [0, 0.05] m (the preset's noise_m), got {args.noise_m:g}")
-    presets = [perceived_with(spacing, args.noise_m) for spacing in spacings]
+    try:
+        presets = [perceived_with(spacing, args.noise_m) for spacing in spacings]
+    except ValueError as error:  # out of the preset's ranges (PerceptionConfig)
+        parser.error(f"--spacings, --noise-m: {error}")
     greens = [(base, index) for base in bases for index in range(args.greens)]
     per_bin_greens = len(bases) * args.greens // len(BINS_M)
     print(f"first putts of fresh perceived agents, noise {args.noise_m:g} m, sets {args.bases}; "

@@ -185,7 +185,8 @@ def train_to_directory(green, preset: Preset, *, seed: int, episodes: int, max_p
         check_output_file("--save", save)
     with run_directory_lock(out):  # first: a second command is refused before it builds a simulator
         simulator = PuttSimulator(green)
-        env = make_env(green, preset, max_putts=max_putts, simulator=simulator, survey_seed=(seed,))
+        env = make_env(green, preset, max_putts=max_putts, simulator=simulator,
+                       survey_seed=(seed, 0))  # the survey an experiment's run of this seed takes
         agent = make_agent(preset, simulator, seed)
         inputs = {**green_inputs(green), "preset": file_sha256(preset.source)}
         if load is not None:

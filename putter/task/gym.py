@@ -46,7 +46,7 @@ import numpy as np
 from gymnasium import spaces
 
 from controllers.conventions import bearing_deg
-from controllers.presets import MIN_SURVEY_CELL_M
+from controllers.presets import PerceptionConfig
 from putter.world.green_maker import make_random_green
 from putter.world.greens import MAX_ABS_HEIGHT_M, as_green
 from putter.task.observations import state_bounds
@@ -72,11 +72,13 @@ class PuttEnv(gymnasium.Env):
                  survey_noise_m: float = 0.002):
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(f"render_mode: {render_mode!r} is not one of {', '.join(RENDER_MODES)}")
-        if survey_cell_m is not None and not MIN_SURVEY_CELL_M <= survey_cell_m <= 1.0:
-            raise ValueError(f"survey_cell_m: must lie in [{MIN_SURVEY_CELL_M:g}, 1] m, got {survey_cell_m!r}")
-        if not 0.0 <= survey_noise_m <= 0.05:
-            raise ValueError(f"survey_noise_m: must lie in [0, 0.05] m, got {survey_noise_m!r}")
-        self._survey_options = None if survey_cell_m is None else {"cell_m": survey_cell_m, "noise_m": survey_noise_m}
+        self._survey_options = None
+        if survey_cell_m is not None:
+            try:  # the preset's ranges (controllers.presets.PerceptionConfig)
+                PerceptionConfig(cell_m=survey_cell_m, noise_m=survey_noise_m, fit_spacing_m=0.0)
+            except ValueError as error:
+                raise ValueError(f"survey_{error}") from None
+            self._survey_options = {"cell_m": survey_cell_m, "noise_m": survey_noise_m}
         self._survey = None  # the last reset's elevation map
         self.render_mode = render_mode
         self.max_putts, self.reward_shape = max_putts, reward_shape
